@@ -14,6 +14,10 @@
 #include <limits>
 #include <stdexcept>
 
+#if defined(__SSE2__)
+#include <emmintrin.h>
+#endif
+
 #include "flctune/core/defuzzify.hpp"
 #include "flctune/core/membership.hpp"
 #include "flctune/core/norms.hpp"
@@ -77,6 +81,36 @@ double NotGreaterThreshold(double p) {
 }
 
 inline bool IsFinite(double x) { return std::isfinite(x); }
+
+// The interval grid (CompiledEngine::IntervalGrid): most entries one
+// interval can hold (a partition has 1-2; more only where several terms'
+// breakpoints lie within the 1e-6 tolerance of each other).
+constexpr int kMaxIntervalEntries = 16;
+
+// An interval entry's membership at a finite x, the one expression both
+// Compile's check and the run-time path use. Constant branch (h = 0, p = 0,
+// den = 1): value + (0 (x - 0)) / 1 = value + (+-0) = value, exactly (value
+// is not 0). Linear branch (value = 0): 0 + (h (x - p)) / den, the
+// reference's double (0 + y == y except that -0 becomes +0: the same zero).
+// Trapezoid's rising edge: 0 + h Min(1, (x - p) / den), with fl::Op::min
+// written out (no NaN can occur: x, p finite, den finite and non-zero).
+template <typename Entry>
+inline double IntervalValue(const Entry& e, double x) {
+  if (e.clip) {
+    const double t = (x - e.p) / e.den;
+    return e.value + e.h * (1.0 < t ? 1.0 : t);
+  }
+  return e.value + (e.h * (x - e.p)) / e.den;
+}
+
+// The interval grid's bucket of x (see IntervalPosition): monotone in x.
+template <typename Position>
+inline int BucketOf(const Position& pos, double x) {
+  double t = (x - pos.origin) * pos.scale;
+  t = t > 0.0 ? t : 0.0;
+  t = t < pos.last ? t : pos.last;
+  return static_cast<int>(t);  // (compiles to maxsd/minsd: no branch)
+}
 
 }  // namespace
 
@@ -184,6 +218,375 @@ struct CompiledEngine::Impl {
       case 3: return PickUniform<3>(b);
       default: return PickUniform<4>(b);
     }
+  }
+
+  // --- the interval grid (see CompiledEngine::IntervalGrid) ----------------
+  using IntervalEntry = CompiledEngine::IntervalEntry;
+  using IntervalRunFn = bool (*)(const CompiledEngine&, const double*, Scratch&, double*);
+
+  // The branch Membership (membership.hpp) takes for a Triangle, Trapezoid
+  // or Ramp with finite parameters at x, line by line: false for a branch
+  // that returns h * 0.0 (a zero proposition: the term is left out of the
+  // interval), else the branch as an entry. A falling edge h (c - x) / (c - b)
+  // is stored as h (x - c) / -(c - b): fl(x - c) = -fl(c - x), and negating
+  // both operands of a product or quotient gives the same magnitude, so
+  // the value is the same double (up to the sign of a zero, and entry
+  // values are value + ..., which turns -0 into +0 as the reference has).
+  static bool BranchAt(TermKind kind, const double* p, double h, double x, IntervalEntry* e) {
+    using namespace fuzzy_compare;
+    *e = IntervalEntry();
+    auto constant = [&](double v) {
+      e->value = v;
+      return v != 0.0;
+    };
+    auto linear = [&](double from, double den, bool clip) {
+      e->h = h;
+      e->p = from;
+      e->den = den;
+      e->clip = clip ? 1 : 0;
+      return true;
+    };
+    switch (kind) {
+      case TermKind::kTriangle: {
+        const double a = p[0], b = p[1], c = p[2];
+        if (IsLt(x, a) || IsGt(x, c)) return false;
+        if (IsEq(x, b)) return constant(h * 1.0);
+        if (IsLt(x, b)) return linear(a, b - a, false);
+        return linear(c, -(c - b), false);
+      }
+      case TermKind::kTrapezoid: {
+        const double a = p[0], b = p[1], c = p[2], d = p[3];
+        if (IsLt(x, a) || IsGt(x, d)) return false;
+        if (IsLt(x, b)) return linear(a, b - a, true);
+        if (IsLE(x, c)) return constant(h * 1.0);
+        if (IsLt(x, d)) return linear(d, -(d - c), false);
+        return false;  // d is finite: h * 0.0
+      }
+      case TermKind::kRamp: {
+        const double start = p[0], end = p[1];
+        if (IsEq(start, end)) return false;
+        if (IsLt(start, end)) {
+          if (IsLE(x, start)) return false;
+          if (IsGE(x, end)) return constant(h * 1.0);
+          return linear(start, end - start, false);
+        }
+        if (IsGE(x, start)) return false;
+        if (IsLE(x, end)) return constant(h * 1.0);
+        return linear(start, -(start - end), false);
+      }
+      default:
+        return false;
+    }
+  }
+
+  template <int L, int K, int W>
+  static IntervalRunFn PickInterval(bool product) {
+    return product ? &RunIntervalGrid<L, K, W, true> : &RunIntervalGrid<L, K, W, false>;
+  }
+  template <int L, int K>
+  static IntervalRunFn PickInterval(int w, bool product) {
+    switch (w) {
+      case 1: return PickInterval<L, K, 1>(product);
+      case 2: return PickInterval<L, K, 2>(product);
+      case 3: return PickInterval<L, K, 3>(product);
+      default: return PickInterval<L, K, 4>(product);
+    }
+  }
+  template <int L>
+  static IntervalRunFn PickInterval(int k, int w, bool product) {
+    switch (k) {
+      case 1: return PickInterval<L, 1>(w, product);
+      case 2: return PickInterval<L, 2>(w, product);
+      case 3: return PickInterval<L, 3>(w, product);
+      default: return PickInterval<L, 4>(w, product);
+    }
+  }
+  static IntervalRunFn PickInterval(int l, int k, int w, bool product) {
+    switch (l) {
+      case 1: return PickInterval<1>(k, w, product);
+      case 2: return PickInterval<2>(k, w, product);
+      case 3: return PickInterval<3>(k, w, product);
+      default: return PickInterval<4>(k, w, product);
+    }
+  }
+
+  // Sets ce.interval_grid_.run when the whole engine qualifies (else leaves
+  // it null and every evaluation takes the general path): exactly one
+  // (enabled) rule block, uniform (see Block), concluding every output;
+  // position d of every rule names a plain (unhedged) term of one and the
+  // same input variable; the rules are each tuple of the positions' term
+  // lists exactly once (any order; < 256 rules); every such term is a
+  // Triangle, Trapezoid or Ramp with finite parameters and height; weights
+  // in [0, 1]. Each interval's entries are checked against Membership at
+  // sampled points (both ends and inside), and the bucket lookup against
+  // the plain count of cuts, before the path is taken.
+  static void BuildIntervalGrid(CompiledEngine& ce) {
+    using Block = CompiledEngine::Block;
+    constexpr double kInf = std::numeric_limits<double>::infinity();
+    constexpr double kMax = std::numeric_limits<double>::max();
+    if (ce.blocks_.size() != 1) return;
+    const Block& b = ce.blocks_[0];
+    if (!b.uniform) return;
+    const int length = b.chain_length, conclusions = b.conclusion_count;
+    const int rules = b.rule_end - b.rule_begin;
+    if (rules < 1 || rules >= 4 * 64 || conclusions != static_cast<int>(ce.outputs_.size())) return;
+    const double* weights = ce.uniform_weights_.data() + b.uniform_weight_begin;
+    if (!std::all_of(weights, weights + rules, [](double w) { return w >= 0.0 && w <= 1.0; })) return;
+    const double* constants = ce.uniform_constants_.data() + b.uniform_constant_begin;
+    const int input_terms = ce.inputs_.empty() ? 0 : ce.inputs_.back().term_end;
+    auto input_of = [&ce](int t) {
+      for (std::size_t i = 0; i < ce.inputs_.size(); ++i) {
+        if (ce.inputs_[i].term_begin <= t && t < ce.inputs_[i].term_end) return static_cast<int>(i);
+      }
+      return -1;
+    };
+    const int* slots = ce.uniform_slots_.data() + b.uniform_slot_begin;
+    CompiledEngine::IntervalGrid g;
+    g.length = length;
+    g.conclusions = conclusions;
+    g.rules = rules;
+    std::vector<std::vector<int>> lists(static_cast<std::size_t>(length));
+    for (int d = 0; d < length; ++d) {
+      std::vector<int>& list = lists[static_cast<std::size_t>(d)];
+      int input = -1;
+      for (int r = 0; r < rules; ++r) {
+        const int t = slots[r * length + d];  // a plain slot's value index is its term (hedged: >= term count)
+        if (t < 0 || t >= input_terms) return;
+        const int i = input_of(t);
+        if (i < 0 || (r > 0 && i != input)) return;
+        input = i;
+        if (std::find(list.begin(), list.end(), t) == list.end()) list.push_back(t);
+      }
+      g.position[d].input = input;
+      const CompiledEngine::Input& in = ce.inputs_[static_cast<std::size_t>(input)];
+      g.position[d].lock_range = in.lock_range;
+      g.position[d].minimum = in.minimum;
+      g.position[d].maximum = in.maximum;
+      for (const int t : list) {
+        const std::size_t gt = static_cast<std::size_t>(t);
+        const TermKind kind = ce.term_kind_[gt];
+        if (kind != TermKind::kTriangle && kind != TermKind::kTrapezoid && kind != TermKind::kRamp) return;
+        const int n = ExpectedParameterCount(kind);
+        if (ce.term_param_count_[gt] < n || !std::isfinite(ce.term_height_[gt])) return;
+        const double* p = ce.params_.data() + ce.term_param_begin_[gt];
+        if (!std::all_of(p, p + n, [](double v) { return std::isfinite(v); })) return;
+      }
+    }
+    // Complete grid: tuple = mixed radix of the list indices, last position
+    // fastest; a tuple with a padding entry (offset `rules`, larger than
+    // every real tuple) maps to the trash rule R = rules.
+    long product = 1;
+    for (const std::vector<int>& list : lists) product *= static_cast<long>(list.size());
+    if (product != rules) return;
+    int stride[4] = {0, 0, 0, 0};
+    for (int d = length - 1, s = 1; d >= 0; --d) {
+      stride[d] = s;
+      s *= static_cast<int>(lists[static_cast<std::size_t>(d)].size());
+    }
+    const int pad_offset = rules;
+    std::vector<int> tuple_rule(static_cast<std::size_t>((length + 1) * rules), rules);
+    for (int r = 0; r < rules; ++r) {
+      int tuple = 0;
+      for (int d = 0; d < length; ++d) {
+        const std::vector<int>& list = lists[static_cast<std::size_t>(d)];
+        tuple += static_cast<int>(std::find(list.begin(), list.end(), slots[r * length + d]) - list.begin()) * stride[d];
+      }
+      if (tuple_rule[static_cast<std::size_t>(tuple)] != rules) return;  // each tuple once
+      tuple_rule[static_cast<std::size_t>(tuple)] = r;
+    }
+    bool in_order = true;
+    for (int t = 0; t < rules; ++t) in_order = in_order && tuple_rule[static_cast<std::size_t>(t)] == t;
+
+    // Per position: cuts, buckets, intervals, entries. Built into locals
+    // first, so a late rejection leaves ce unchanged.
+    std::vector<int> all_base;
+    std::vector<double> all_bucket_cuts;
+    std::vector<bool> all_overflow;
+    std::vector<CompiledEngine::IntervalBucket> all_buckets;
+    std::vector<IntervalEntry> all_entries;
+    std::vector<std::vector<std::vector<IntervalEntry>>> position_entries(static_cast<std::size_t>(length));
+    std::vector<int> position_buckets(static_cast<std::size_t>(length));
+    for (int d = 0; d < length; ++d) {
+      const std::vector<int>& list = lists[static_cast<std::size_t>(d)];
+      CompiledEngine::IntervalPosition& pos = g.position[d];
+      // The branches of Membership test IsLt(x, p) == (x < lo(p)) and
+      // IsGt(x, p) == (x > hi(p)) == (x >= next(hi(p))) for the breakpoints
+      // p (see NotLessThreshold): between consecutive cuts every test, so
+      // every branch, is fixed.
+      std::vector<double> cuts;
+      for (const int t : list) {
+        const std::size_t gt = static_cast<std::size_t>(t);
+        const double* p = ce.params_.data() + ce.term_param_begin_[gt];
+        for (int k = 0; k < ExpectedParameterCount(ce.term_kind_[gt]); ++k) {
+          const double lo = NotLessThreshold(p[k]), hi = NotGreaterThreshold(p[k]);
+          if (std::isnan(lo) || std::isnan(hi)) return;
+          cuts.push_back(lo);
+          cuts.push_back(std::nextafter(hi, kInf));
+        }
+      }
+      std::sort(cuts.begin(), cuts.end());
+      cuts.erase(std::unique(cuts.begin(), cuts.end()), cuts.end());
+      if (!std::all_of(cuts.begin(), cuts.end(), [](double c) { return std::isfinite(c); })) return;
+      const int n = static_cast<int>(cuts.size());
+
+      // Buckets: the fewest (a power of two up to 4096) with at most two
+      // cuts each. bucket() is monotone in x (a difference, a product by a
+      // positive scale, a clamp and a truncation, each monotone), so every
+      // cut of a lower bucket is < x and every cut of a higher one is > x.
+      // A bucket that still holds more (breakpoints a few 1e-6 apart) is
+      // marked: rows falling into it take the general path.
+      pos.origin = cuts.front();
+      std::vector<int> bucket_of(cuts.size());
+      std::vector<int> per_bucket;
+      int bucket_count = 1;
+      for (;; bucket_count *= 2) {
+        const double span = cuts.back() - cuts.front();
+        pos.scale = span > 0.0 ? bucket_count / span : 0.0;
+        pos.last = bucket_count - 1;
+        if (!std::isfinite(pos.scale)) return;
+        per_bucket.assign(static_cast<std::size_t>(bucket_count), 0);
+        bool overfull = false;
+        for (std::size_t c = 0; c < cuts.size(); ++c) {
+          bucket_of[c] = BucketOf(pos, cuts[c]);
+          overfull = ++per_bucket[static_cast<std::size_t>(bucket_of[c])] > 2 || overfull;
+        }
+        if (!overfull || bucket_count == 4096) break;
+      }
+      pos.bucket_begin = static_cast<int>(all_base.size());
+      position_buckets[static_cast<std::size_t>(d)] = bucket_count;
+      for (int bk = 0; bk < bucket_count; ++bk) {
+        int below = 0;
+        double in_bucket[2] = {kInf, kInf};  // +inf: never <= a finite x
+        int m = 0;
+        for (std::size_t c = 0; c < cuts.size(); ++c) {
+          if (bucket_of[c] < bk) ++below;
+          if (bucket_of[c] == bk && m < 2) in_bucket[m++] = cuts[c];
+        }
+        all_base.push_back(below);
+        all_bucket_cuts.push_back(in_bucket[0]);
+        all_bucket_cuts.push_back(in_bucket[1]);
+        all_overflow.push_back(per_bucket[static_cast<std::size_t>(bk)] > 2);
+      }
+
+      // Intervals: entries (non-zero terms), then the width.
+      std::vector<std::vector<IntervalEntry>> interval_entries(static_cast<std::size_t>(n + 1));
+      int width = 0, widest = 0;
+      for (int k = 0; k <= n; ++k) {
+        // Interval k: [cuts[k - 1], cuts[k]) (unbounded at the ends).
+        const double lower = k == 0 ? -kMax : cuts[static_cast<std::size_t>(k - 1)];
+        const double upper = k == n ? kMax : std::nextafter(cuts[static_cast<std::size_t>(k)], -kInf);
+        std::vector<IntervalEntry>& entries = interval_entries[static_cast<std::size_t>(k)];
+        for (std::size_t j = 0; j < list.size(); ++j) {
+          const std::size_t gt = static_cast<std::size_t>(list[j]);
+          IntervalEntry e;
+          if (!BranchAt(ce.term_kind_[gt], ce.params_.data() + ce.term_param_begin_[gt], ce.term_height_[gt], lower, &e)) {
+            continue;
+          }
+          if (!(std::isfinite(e.den) && e.den != 0.0)) return;
+          e.offset = static_cast<int>(j) * stride[d];
+          entries.push_back(e);
+        }
+        const int count = static_cast<int>(entries.size());
+        widest = std::max(widest, count);
+        if (upper - lower > 1e-5) width = std::max(width, count);
+        // Check: at sampled points of the interval, the bucket lookup and
+        // the plain count of cuts give k, and every term's Membership is
+        // the entry's value (or 0 for a term left out); any disagreement
+        // keeps the general path.
+        for (int i = 0; i <= 8; ++i) {
+          double x = i == 0 ? lower : i == 8 ? upper : lower / 8 * (8 - i) + upper / 8 * i;
+          x = std::min(std::max(x, lower), upper);
+          int index = 0;
+          for (const double c : cuts) index += x >= c;
+          const int bk = BucketOf(pos, x);
+          const double* bc = all_bucket_cuts.data() + 2 * (pos.bucket_begin + bk);
+          const int looked_up = all_base[static_cast<std::size_t>(pos.bucket_begin + bk)] + (x >= bc[0]) + (x >= bc[1]);
+          if (index != k || (looked_up != k && !all_overflow[static_cast<std::size_t>(pos.bucket_begin + bk)])) return;
+          for (std::size_t j = 0; j < list.size(); ++j) {
+            const std::size_t gt = static_cast<std::size_t>(list[j]);
+            const double expected = Membership(ce.term_kind_[gt], ce.params_.data() + ce.term_param_begin_[gt],
+                                               ce.term_param_count_[gt], ce.term_height_[gt], x);
+            double got = 0.0;
+            for (const IntervalEntry& e : entries) {
+              if (e.offset == static_cast<int>(j) * stride[d]) got = IntervalValue(e, x);
+            }
+            const bool same = (expected == 0.0 && got == 0.0) || std::memcmp(&expected, &got, sizeof(double)) == 0;
+            if (!same) return;
+          }
+        }
+      }
+      if (widest > kMaxIntervalEntries) return;
+      pos.width = width;
+      position_entries[static_cast<std::size_t>(d)] = std::move(interval_entries);
+    }
+    // One width for every position (the run-time loops are unrolled for
+    // it): the widest wide interval. Intervals narrower than 1e-5 (around a
+    // breakpoint, within the tolerance) may hold more entries: left as they
+    // are, they send the row to the general path; the others are padded.
+    int width = 1;
+    for (int d = 0; d < length; ++d) width = std::max(width, g.position[d].width);
+    if (width > 4) return;
+    g.tuples = 1;
+    for (int d = 0; d < length; ++d) {
+      CompiledEngine::IntervalPosition& pos = g.position[d];
+      pos.width = width;
+      g.tuples *= width;
+      std::vector<int> interval_begin;  // per interval: entry begin, or -1 (more than W entries)
+      for (std::vector<IntervalEntry>& entries : position_entries[static_cast<std::size_t>(d)]) {
+        if (static_cast<int>(entries.size()) > width) {
+          interval_begin.push_back(-1);
+          continue;
+        }
+        IntervalEntry pad;  // value 0: a zero proposition, tuple -> trash rule
+        pad.offset = pad_offset;
+        entries.resize(static_cast<std::size_t>(width), pad);
+        interval_begin.push_back(static_cast<int>(all_entries.size()));
+        all_entries.insert(all_entries.end(), entries.begin(), entries.end());
+      }
+      // Bucket records: interval base + j for the j cuts of the bucket <= x.
+      const int old_begin = pos.bucket_begin;
+      pos.bucket_begin = static_cast<int>(all_buckets.size());
+      for (int bk = 0; bk < position_buckets[static_cast<std::size_t>(d)]; ++bk) {
+        CompiledEngine::IntervalBucket record;
+        record.cut[0] = all_bucket_cuts[static_cast<std::size_t>(2 * (old_begin + bk))];
+        record.cut[1] = all_bucket_cuts[static_cast<std::size_t>(2 * (old_begin + bk) + 1)];
+        const int base = all_base[static_cast<std::size_t>(old_begin + bk)];
+        for (int j = 0; j < 3; ++j) {
+          const int k = base + j;
+          const bool exists = k < static_cast<int>(interval_begin.size()) && !all_overflow[static_cast<std::size_t>(old_begin + bk)];
+          record.begin[j] = exists ? interval_begin[static_cast<std::size_t>(k)] : -1;
+        }
+        all_buckets.push_back(record);
+      }
+    }
+    for (int k = 0; k < conclusions; ++k) {
+      const int o = b.uniform_outputs[k];
+      const CompiledEngine::Output& out = ce.outputs_[static_cast<std::size_t>(o)];
+      CompiledEngine::IntervalOutput& io = g.outputs[k];
+      io.output = o;
+      io.weighted_average = out.defuzzifier.kind == DefuzzifierKind::kWeightedAverage;
+      io.lock_range = out.lock_range;
+      io.lock_previous = out.lock_previous;
+      io.minimum = out.minimum;
+      io.maximum = out.maximum;
+      io.default_value = out.default_value;
+    }
+    g.in_order = in_order;
+    g.run = PickInterval(length, conclusions, width, b.fast_kind == 2);
+    ce.interval_constants_.assign(constants, constants + rules * conclusions);
+    ce.interval_constants_.resize(static_cast<std::size_t>((rules + 1) * conclusions), 0.0);
+    ce.interval_tuple_weights_.clear();
+    ce.interval_tuple_constants_.clear();
+    for (const int r : tuple_rule) {
+      ce.interval_tuple_weights_.push_back(r < rules ? weights[r] : 0.0);
+      for (int k = 0; k < conclusions; ++k) {
+        ce.interval_tuple_constants_.push_back(ce.interval_constants_[static_cast<std::size_t>(r * conclusions + k)]);
+      }
+    }
+    ce.interval_tuple_rule_ = std::move(tuple_rule);
+    ce.interval_buckets_ = std::move(all_buckets);
+    ce.interval_entries_ = std::move(all_entries);
+    ce.interval_grid_ = g;
   }
 
   // A left-deep chain "p1 op p2 op p3 ..." of input propositions with one
@@ -505,6 +908,7 @@ CompiledEngine Compile(const Engine& engine) {
   for (CompiledEngine::Block& block : ce.blocks_) {
     if (block.uniform) block.run_uniform = Impl::PickUniform(block);
   }
+  Impl::BuildIntervalGrid(ce);
 
   // Input terms. Triangle, Trapezoid, Ramp: the exact thresholds of the
   // tolerant comparisons (PiecewiseTerm); exact Triangles and non-degenerate
@@ -616,7 +1020,7 @@ Scratch CompiledEngine::MakeScratch() const {
     if (slots_[k].kind == Slot::Kind::kConstant) s.slots_[term_kind_.size() + k] = slots_[k].constant;
   }
   s.stack_.assign(static_cast<std::size_t>(std::max(1, max_stack_)), 0.0);
-  s.rule_degrees_.assign(rules_.size(), 0.0);
+  s.rule_degrees_.assign(rules_.size() + 1, 0.0);  // + the interval grid's trash rule
   s.rule_order_.assign(rules_.size(), 0);
   s.activated_term_.assign(static_cast<std::size_t>(activated), 0);
   s.activated_degree_.assign(static_cast<std::size_t>(activated), 0.0);
@@ -1134,6 +1538,61 @@ inline void GridRules(const int* size, const int* const* lists, const int* tuple
   *fired = n;
 }
 
+// The whole evaluation of an interval-grid engine (see IntervalGrid): the
+// reference's steps with everything that cannot change the result left
+// out. 1. per position, the input (lock-range), its interval (bucket
+// lookup) and the values of that interval's W entries (non-zero terms,
+// then zero padding); 2. the W^L tuples of those entries, position 0
+// slowest (unrolled), each folded in proposition order (the reference's
+// left-deep fold, the same operands in the same order; fl::Op::min written
+// out, no NaN can occur) into degree = weight * fold, which fires when
+// IsGt(degree, 0), i.e. degree >= 1e-6; 3. the sums sum += w z, weights += w
+// over the fired rules in rule order, as the reference: in_order (tuple
+// order is rule order, and entries are in list order): straight through
+// the tuples, a rule that does not fire adding w = +-0 (w z = +-0, and
+// adding +-0 to a sum that is not -0, as these never are, changes no bit);
+// otherwise: the fired rules as a bit set, visited in ascending order;
+// 4. the outputs as the general step 4. A tuple with a zero proposition
+// (a term left out, or padding) cannot fire (see GridWork), so leaving it
+// out is exact. Returns false, having written nothing, on a non-finite
+// input or an interval with more entries than W.
+// d when d >= t, else +0 (NaN: +0), without a branch or a trip through
+// the integer registers (the firing test sits on the critical path).
+inline double KeepIfAtLeast(double d, double t) {
+#if defined(__SSE2__)
+  const __m128d v = _mm_set_sd(d);
+  return _mm_cvtsd_f64(_mm_and_pd(_mm_cmpge_sd(v, _mm_set_sd(t)), v));
+#else
+  return branchless::Select(d >= t, d, 0.0);
+#endif
+}
+
+template <int D, int L, int W, int K, bool kProduct, typename Tables>
+inline void IntervalTuples(const double (&value)[L][W], const int (&offset)[L][W], double head, int tuple,
+                           const Tables& tables, bool in_order, double* sum, double& wts,
+                           double* degree, std::uint64_t* fired) {
+  for (int m = 0; m < W; ++m) {
+    const double v = value[D][m];
+    const double fold = D == 0 ? v : (kProduct ? head * v : (head < v ? head : v));
+    const int t = tuple + offset[D][m];
+    if constexpr (D + 1 < L) {
+      IntervalTuples<D + 1, L, W, K, kProduct>(value, offset, fold, t, tables, in_order, sum, wts, degree, fired);
+    } else {
+      const double dr = tables.tuple_weights[t] * fold;  // a weight of 1: 1 * d == d exactly
+      if (in_order) {
+        const double w = KeepIfAtLeast(dr, kFuzzyliteEpsilon);  // IsGt(dr, 0) == (dr >= 1e-6)
+        const double* c = tables.tuple_constants + t * K;
+        for (int k = 0; k < K; ++k) sum[k] += w * c[k];
+        wts += w;
+      } else {
+        const int r = tables.tuple_rule[t];
+        degree[r] = dr;
+        fired[r >> 6] |= static_cast<std::uint64_t>(dr >= kFuzzyliteEpsilon) << (r & 63);
+      }
+    }
+  }
+}
+
 }  // namespace
 
 void CompiledEngine::ComputeMemberships(const double* values, double* mu) const {
@@ -1241,8 +1700,72 @@ void CompiledEngine::RunUniform(const CompiledEngine& ce, const Block& block, Sc
   }
 }
 
+template <int L, int K, int W, bool kProduct>
+bool CompiledEngine::RunIntervalGrid(const CompiledEngine& ce, const double* inputs, Scratch& s, double* outputs) {
+  const IntervalGrid& g = ce.interval_grid_;
+  const IntervalEntry* entries = ce.interval_entries_.data();
+  double value[L][W];
+  int offset[L][W];
+  for (int d = 0; d < L; ++d) {
+    const IntervalPosition& pos = g.position[d];
+    double x = inputs[pos.input];
+    if (pos.lock_range) x = Bound(x, pos.minimum, pos.maximum);
+    if (!(x - x == 0.0)) return false;  // NaN or infinite
+    const IntervalBucket& bucket = ce.interval_buckets_[static_cast<std::size_t>(pos.bucket_begin + BucketOf(pos, x))];
+    const int begin = bucket.begin[static_cast<int>(x >= bucket.cut[0]) + static_cast<int>(x >= bucket.cut[1])];
+    if (begin < 0) return false;  // a narrow interval with more entries: general path
+    for (int m = 0; m < W; ++m) {
+      const IntervalEntry& e = entries[begin + m];
+      value[d][m] = IntervalValue(e, x);
+      offset[d][m] = e.offset;
+    }
+  }
+  double sum[K], wts = 0.0;
+  for (int k = 0; k < K; ++k) sum[k] = 0.0;
+  std::uint64_t fired[5] = {0, 0, 0, 0, 0};  // bit R (trash) is never set: its weight is 0
+  const IntervalTables tables{ce.interval_tuple_rule_.data(), ce.interval_tuple_weights_.data(),
+                              ce.interval_tuple_constants_.data()};
+  double* degree = s.rule_degrees_.data();
+  IntervalTuples<0, L, W, K, kProduct>(value, offset, 0.0, 0, tables, g.in_order, sum, wts, degree, fired);
+  // Whether any rule fired: in order, a fired rule adds its w >= 1e-6 to wts
+  // and the others +0, so wts > 0 exactly when one did.
+  bool any = wts > 0.0;
+  if (!g.in_order) {
+    const double* constants = ce.interval_constants_.data();
+    for (int word = 0; word * 64 <= g.rules; ++word) {
+      std::uint64_t bits = fired[word];
+      any = any || bits != 0;
+      while (bits != 0) {
+        const int r = word * 64 + __builtin_ctzll(bits);
+        bits &= bits - 1;
+        const double dr = degree[r];
+        const double* c = constants + r * K;
+        for (int k = 0; k < K; ++k) sum[k] += dr * c[k];
+        wts += dr;
+      }
+    }
+  }
+  double* previous = s.previous_.data();
+  for (int k = 0; k < K; ++k) {
+    const IntervalOutput& out = g.outputs[k];
+    const int o = out.output;
+    double result;
+    if (any) {
+      result = out.weighted_average ? sum[k] / wts : sum[k];
+    } else {
+      result = out.lock_previous && !std::isnan(previous[o]) ? previous[o] : out.default_value;
+    }
+    if (out.lock_range) result = Bound(result, out.minimum, out.maximum);
+    if (IsFinite(result)) previous[o] = result;
+    outputs[o] = result;
+  }
+  return true;
+}
+
 void CompiledEngine::Evaluate(const double* inputs, Scratch& s, double* outputs) const {
   assert(s.input_values_.size() == inputs_.size() && s.previous_.size() == outputs_.size());
+  // The interval grid engine, when Compile chose it (finite inputs only).
+  if (interval_grid_.run != nullptr && interval_grid_.run(*this, inputs, s, outputs)) return;
   using namespace fuzzy_compare;
 
   // 1. Inputs.

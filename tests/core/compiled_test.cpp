@@ -64,10 +64,42 @@ std::vector<double> RandomRow(const Engine& engine, Stream& rng) {
   return row;
 }
 
-// Runs `rows` random rows through both evaluators, as one sequence (so
-// lock-previous state carries over); returns the number of finite outputs
-// seen (so a test can check it compared real numbers, not only NaN).
-int ExpectSameOutputs(const Engine& engine, const std::string& label, std::uint64_t seed, int rows) {
+// One input row on the edges of the piecewise terms: each input is, with
+// probability 0.6, a parameter of one of its terms plus one of the offsets
+// around fuzzylite's 1e-6 tolerance (or the next double either side),
+// else uniform over 1.2 times its range; now and then NaN or infinite.
+std::vector<double> EdgeRow(const Engine& engine, Stream& rng) {
+  static const double kOffsets[] = {0.0, 4e-7, -4e-7, 9.999999e-7, -9.999999e-7, 1e-6, -1e-6, 1.0000001e-6,
+                                    -1.0000001e-6, 2e-6, -2e-6, 1e-5, -1e-5, 1e-3, -1e-3};
+  std::vector<double> row;
+  for (const InputVariable& v : engine.inputs) {
+    const double u = rng.Uniform();
+    const double width = v.maximum - v.minimum;
+    double x = rng.Uniform(v.minimum - 0.1 * width, v.maximum + 0.1 * width);
+    if (u < 0.02) {
+      x = kNaN;
+    } else if (u < 0.03) {
+      x = rng.Uniform() < 0.5 ? std::numeric_limits<double>::infinity() : -std::numeric_limits<double>::infinity();
+    } else if (u < 0.63 && !v.terms.empty()) {
+      const Term& t = v.terms[rng.UniformInt(static_cast<std::uint32_t>(v.terms.size()))];
+      const double p = t.parameters[rng.UniformInt(static_cast<std::uint32_t>(t.parameters.size()))];
+      if (std::isfinite(p)) {
+        x = p + kOffsets[rng.UniformInt(sizeof kOffsets / sizeof kOffsets[0])];
+        const std::uint32_t ulps = rng.UniformInt(3);  // 0, 1 or 2 doubles further up or down
+        for (std::uint32_t k = 0; k < ulps; ++k) x = std::nextafter(x, rng.Uniform() < 0.5 ? -INFINITY : INFINITY);
+      }
+    }
+    row.push_back(x);
+  }
+  return row;
+}
+
+// Runs `rows` rows (from `make_row`, RandomRow by default) through both
+// evaluators, as one sequence (so lock-previous state carries over);
+// returns the number of finite outputs seen (so a test can check it
+// compared real numbers, not only NaN).
+int ExpectSameOutputs(const Engine& engine, const std::string& label, std::uint64_t seed, int rows,
+                      std::vector<double> (*make_row)(const Engine&, Stream&) = RandomRow) {
   const CompiledEngine compiled = Compile(engine);
   Scratch scratch = compiled.MakeScratch();
   EvaluationState state;
@@ -76,7 +108,7 @@ int ExpectSameOutputs(const Engine& engine, const std::string& label, std::uint6
   int mismatches = 0;
   int finite = 0;
   for (int r = 0; r < rows; ++r) {
-    const std::vector<double> in = RandomRow(engine, rng);
+    const std::vector<double> in = make_row(engine, rng);
     const std::vector<double> expected = Evaluate(engine, in, &state);
     compiled.Evaluate(in.data(), scratch, out.data());
     for (std::size_t o = 0; o < out.size(); ++o) {
@@ -349,6 +381,232 @@ TEST(CompiledEngine, BranchFreeMembershipsEqualMembershipAtEveryEdge) {
     }
   }
   EXPECT_GT(finite, 5000);
+}
+
+// ---------------------------------------------------------------------------
+// The interval grid engine (one TSK rule block, a complete grid over
+// Triangle/Trapezoid/Ramp partitions): chosen by Compile, bit-identical.
+
+// A grid engine: `inputs` inputs on [0, 10] with `terms` terms each (a
+// partition: falling shoulder, peaks, rising shoulder), every tuple of one
+// term per input as a rule, `outputs` zero-order TSK outputs.
+struct GridConfig {
+  int inputs = 2, terms = 3, outputs = 2;
+  std::string conjunction = "AlgebraicProduct";
+  std::string defuzzifier = "WeightedAverage TakagiSugeno";
+  bool shuffle = false;          // rules in a random order (not the tuple order)
+  bool weights = false;          // `with w`, w in [0, 1]
+  bool heights = false;          // term heights != 1
+  bool trapezoids = false;       // Trapezoid peaks and shoulders (the clipped rising edge)
+  bool overlap = false;          // peaks twice as wide: three terms overlap
+  bool close = false;            // two breakpoints 5e-7 apart (within the tolerance)
+  bool reversed = false;         // rules name the inputs last first
+  bool lock = false;             // lock-range on inputs and outputs, lock-previous, default nan
+  std::uint64_t seed = 1;
+};
+
+std::string GridFll(const GridConfig& c) {
+  Stream rng(StreamKey{c.seed, Purpose::kGeneric, 0, 0, 0});
+  std::ostringstream f;
+  f.precision(17);
+  f << "Engine: grid\n";
+  for (int i = 0; i < c.inputs; ++i) {
+    f << "InputVariable: x" << i << "\n  enabled: true\n  range: 0 10\n  lock-range: " << (c.lock ? "true" : "false")
+      << "\n";
+    std::vector<double> b;  // breakpoints, increasing
+    for (int j = 0; j < c.terms; ++j) b.push_back(10.0 * (j + rng.Uniform(0.2, 0.8)) / c.terms);
+    if (c.close && c.terms >= 3) b[2] = b[1] + 5e-7;
+    auto height = [&]() { return c.heights ? " " + std::to_string(0.25 + 0.75 * rng.Uniform()) : std::string(); };
+    for (int j = 0; j < c.terms; ++j) {
+      const int span = c.overlap ? 2 : 1;
+      const double lo = j - span >= 0 ? b[j - span] : b[0] - 1.0, hi = j + span < c.terms ? b[j + span] : b[j] + 1.0;
+      f << "  term: t" << j << " ";
+      if (j == 0) {
+        if (c.trapezoids) f << "Trapezoid -1 -0.5 " << b[0] << " " << hi;
+        else f << "Ramp " << hi << " " << b[0];
+      } else if (j == c.terms - 1) {
+        if (c.trapezoids) f << "Trapezoid " << lo << " " << b[j] << " 10.5 11";
+        else f << "Ramp " << lo << " " << b[j];
+      } else if (c.trapezoids) {
+        f << "Trapezoid " << lo << " " << b[j] << " " << b[j] + 0.05 << " " << hi;
+      } else {
+        f << "Triangle " << lo << " " << b[j] << " " << hi;
+      }
+      f << height() << "\n";
+    }
+  }
+  for (int o = 0; o < c.outputs; ++o) {
+    f << "OutputVariable: y" << o << "\n  enabled: true\n  range: -1 1\n  lock-range: " << (c.lock ? "true" : "false")
+      << "\n  aggregation: none\n  defuzzifier: " << c.defuzzifier << "\n  default: " << (c.lock ? "nan" : "0.125")
+      << "\n  lock-previous: " << (c.lock ? "true" : "false") << "\n";
+    for (int k = 0; k < 5; ++k) f << "  term: c" << k << " Constant " << (k == 0 ? 0.0 : rng.Uniform(-1.5, 1.5)) << "\n";
+  }
+  f << "RuleBlock: rules\n  enabled: true\n  conjunction: " << c.conjunction
+    << "\n  disjunction: Maximum\n  implication: none\n  activation: General\n";
+  std::vector<std::string> rules;
+  int count = 1;
+  for (int i = 0; i < c.inputs; ++i) count *= c.terms;
+  for (int r = 0; r < count; ++r) {
+    std::ostringstream rule;
+    rule << "  rule: if ";
+    for (int k = 0; k < c.inputs; ++k) {
+      const int i = c.reversed ? c.inputs - 1 - k : k;
+      int j = r;
+      for (int q = c.inputs - 1; q > i; --q) j /= c.terms;
+      rule << (k > 0 ? " and " : "") << "x" << i << " is t" << j % c.terms;
+    }
+    rule << " then ";
+    for (int o = 0; o < c.outputs; ++o) rule << (o > 0 ? " and " : "") << "y" << o << " is c" << rng.UniformInt(5);
+    if (c.weights) rule << " with " << (r % 7 == 0 ? 1.0 : r % 7 == 1 ? 0.0 : rng.Uniform());
+    rules.push_back(rule.str());
+  }
+  if (c.shuffle) {
+    for (std::size_t i = rules.size(); i > 1; --i) std::swap(rules[i - 1], rules[rng.UniformInt(static_cast<std::uint32_t>(i))]);
+  }
+  for (const std::string& r : rules) f << r << "\n";
+  return f.str();
+}
+
+void ExpectIntervalGridMatches(const GridConfig& c, const std::string& label) {
+  const Engine engine = MustRead(GridFll(c));
+  EXPECT_TRUE(Compile(engine).uses_interval_grid()) << label << "\n" << GridFll(c);
+  ExpectMostlyFinite(engine, label + " (random rows)", c.seed + 100, 1500);
+  ExpectSameOutputs(engine, label + " (edge rows)", c.seed + 200, 3000, EdgeRow);
+}
+
+TEST(CompiledEngine, IntervalGridMatchesReferenceOnGridEngines) {
+  for (const char* conjunction : {"AlgebraicProduct", "Minimum"}) {
+    for (int inputs = 1; inputs <= 4; ++inputs) {
+      GridConfig c;
+      c.conjunction = conjunction;
+      c.inputs = inputs;
+      c.terms = inputs == 4 ? 3 : 4;
+      c.outputs = 1 + inputs % 4;
+      c.seed = static_cast<std::uint64_t>(10 * inputs);
+      const std::string label = std::string(conjunction) + " L=" + std::to_string(inputs);
+      ExpectIntervalGridMatches(c, label);
+      c.shuffle = true;
+      ExpectIntervalGridMatches(c, label + " shuffled");
+    }
+    GridConfig c;
+    c.conjunction = conjunction;
+    c.inputs = 3;
+    c.weights = c.heights = c.shuffle = true;
+    c.seed = 50;
+    ExpectIntervalGridMatches(c, std::string(conjunction) + " weights, heights");
+    c = GridConfig();
+    c.conjunction = conjunction;
+    c.trapezoids = c.reversed = true;
+    c.seed = 60;
+    ExpectIntervalGridMatches(c, std::string(conjunction) + " trapezoids, reversed positions");
+    c = GridConfig();
+    c.conjunction = conjunction;
+    c.terms = 5;
+    c.overlap = c.close = true;
+    c.seed = 70;
+    ExpectIntervalGridMatches(c, std::string(conjunction) + " overlapping, close breakpoints");
+    c = GridConfig();
+    c.conjunction = conjunction;
+    c.lock = true;
+    c.defuzzifier = "WeightedSum TakagiSugeno";
+    c.seed = 80;
+    ExpectIntervalGridMatches(c, std::string(conjunction) + " lock-range, lock-previous, WeightedSum");
+    c.defuzzifier = "WeightedAverage Automatic";
+    c.shuffle = true;
+    c.seed = 90;
+    ExpectIntervalGridMatches(c, std::string(conjunction) + " lock-range, lock-previous, Automatic");
+  }
+}
+
+// The engine of one rule block of `full` and only the variables it uses
+// (as the benchmark cuts the paper's controller).
+Engine ExtractBlock(const Engine& full, const std::string& name) {
+  Engine e;
+  e.name = name;
+  std::vector<int> input_map(full.inputs.size(), -1), output_map(full.outputs.size(), -1);
+  for (const RuleBlock& block : full.rule_blocks) {
+    if (block.name != name) continue;
+    RuleBlock b = block;
+    for (Rule& r : b.rules) {
+      for (ExpressionNode& n : r.antecedent.nodes) {
+        if (n.kind != ExpressionNode::Kind::kProposition) continue;
+        VariableRef& v = n.proposition.variable;
+        std::vector<int>& map = v.role == VariableRef::Role::kInput ? input_map : output_map;
+        if (map[static_cast<std::size_t>(v.index)] < 0) {
+          if (v.role == VariableRef::Role::kInput) {
+            map[static_cast<std::size_t>(v.index)] = static_cast<int>(e.inputs.size());
+            e.inputs.push_back(full.inputs[static_cast<std::size_t>(v.index)]);
+          } else {
+            map[static_cast<std::size_t>(v.index)] = static_cast<int>(e.outputs.size());
+            e.outputs.push_back(full.outputs[static_cast<std::size_t>(v.index)]);
+          }
+        }
+        v.index = map[static_cast<std::size_t>(v.index)];
+      }
+      for (Conclusion& c : r.consequent) {
+        if (output_map[static_cast<std::size_t>(c.output)] < 0) {
+          output_map[static_cast<std::size_t>(c.output)] = static_cast<int>(e.outputs.size());
+          e.outputs.push_back(full.outputs[static_cast<std::size_t>(c.output)]);
+        }
+        c.output = output_map[static_cast<std::size_t>(c.output)];
+      }
+    }
+    e.rule_blocks.push_back(b);
+  }
+  return e;
+}
+
+TEST(CompiledEngine, IntervalGridRunsThePaperBlocksBitForBit) {
+  const std::string path = std::string(FLCTUNE_SOURCE_DIR) + "/configs/controllers/paper_handmade.fll";
+  const Engine full = MustRead(ReadText(path));
+  for (const char* name : {"tracking", "avoidance", "fusion"}) {
+    const Engine e = ExtractBlock(full, name);
+    ASSERT_TRUE(e.Validate().empty()) << name;
+    EXPECT_TRUE(Compile(e).uses_interval_grid()) << name;
+    ExpectMostlyFinite(e, name, 41, 3000);
+    ExpectSameOutputs(e, std::string(name) + " (edge rows)", 43, 5000, EdgeRow);
+  }
+  EXPECT_FALSE(Compile(full).uses_interval_grid());  // three blocks: the general path
+}
+
+// What the interval grid does not cover stays on the general path (and
+// still agrees with the reference).
+TEST(CompiledEngine, IntervalGridLeavesOtherEnginesToTheGeneralPath) {
+  const std::string base = GridFll(GridConfig());
+  ASSERT_TRUE(Compile(MustRead(base)).uses_interval_grid());
+  auto replaced = [&](const std::string& from, const std::string& to) {
+    std::string text = base;
+    const std::size_t at = text.find(from);
+    EXPECT_NE(at, std::string::npos) << from;
+    if (at != std::string::npos) text.replace(at, from.size(), to);
+    return text;
+  };
+  const std::size_t first_rule = base.find("  rule: ");
+  const std::size_t second_rule = base.find("  rule: ", first_rule + 1);
+  const std::string without_first_rule = base.substr(0, first_rule) + base.substr(second_rule);
+  const std::string first = base.substr(first_rule, second_rule - first_rule);
+  const std::vector<std::pair<std::string, std::string>> cases = {
+      {"a Gaussian term", replaced("term: t1 Triangle", "term: t1 Gaussian 5 1 #")},
+      {"an incomplete grid", without_first_rule},
+      {"a duplicated rule", base + first},
+      {"a hedge", replaced("if x0 is t0", "if x0 is very t0")},
+      {"an or", replaced("x0 is t0 and", "x0 is t0 or")},
+      {"a Linear output term", replaced("term: c1 Constant", "term: c1 Linear 0.5 0.25 #")},
+      {"a Tsukamoto output", replaced("defuzzifier: WeightedAverage TakagiSugeno", "defuzzifier: WeightedAverage Tsukamoto")},
+      {"Highest activation", replaced("activation: General", "activation: Highest 2")},
+      {"EinsteinProduct", replaced("conjunction: AlgebraicProduct", "conjunction: EinsteinProduct")},
+      {"a second block", base + "RuleBlock: more\n  activation: General\n  rule: if x0 is t1 then y0 is c2\n"},
+      {"a disabled input", replaced("InputVariable: x1\n  enabled: true", "InputVariable: x1\n  enabled: false")},
+  };
+  for (const auto& [label, text] : cases) {
+    std::string fll = text;
+    // "#" ends a replaced term's parameters: drop the rest of that line.
+    for (std::size_t at = fll.find('#'); at != std::string::npos; at = fll.find('#')) fll.erase(at, fll.find('\n', at) - at);
+    const Engine e = MustRead(fll);
+    EXPECT_FALSE(Compile(e).uses_interval_grid()) << label;
+    ExpectSameOutputs(e, label, 47, 800);
+    ExpectSameOutputs(e, label + " (edge rows)", 53, 800, EdgeRow);
+  }
 }
 
 // ---------------------------------------------------------------------------

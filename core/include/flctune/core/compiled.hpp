@@ -141,6 +141,10 @@ class CompiledEngine {
   // A scratch sized for this engine, with no previous values. Allocates.
   Scratch MakeScratch() const;
 
+  // Whether Compile chose the interval-grid engine (see Fast paths) for
+  // this engine. For tests and benchmarks; outputs are the same either way.
+  bool uses_interval_grid() const { return interval_grid_.run != nullptr; }
+
   // Evaluates the engine: inputs[input_count()] -> outputs[output_count()]
   // (input and output order of the Engine). NaN inputs are allowed (they
   // propagate as fuzzylite's do: NaN memberships, skipped by min/max). A
@@ -308,6 +312,74 @@ class CompiledEngine {
   std::vector<TriangleTerm> triangle_terms_;
   std::vector<RampTerm> rising_ramps_, falling_ramps_;
 
+  // --- the "interval grid" engine (see Fast paths; BuildIntervalGrid and
+  // RunIntervalGrid in compiled.cpp) -------------------------------------
+  // Chosen by Compile for a whole engine of one uniform rule block whose
+  // rules are a complete grid over input variables of Triangle/Trapezoid/
+  // Ramp terms. Per grid position d (the d-th proposition of every rule,
+  // always the same input), the sorted cuts c_0 < c_1 < ... split the real
+  // line into intervals where every term takes one fixed branch of
+  // Membership; interval k = #{c : x >= c}, found through a bucket table.
+  // Each interval lists only its terms that are not the constant 0, each as
+  // value + (h (x - p)) / den (or, for a Trapezoid's rising edge,
+  // value + h Min(1, (x - p) / den)), padded with zero entries to the
+  // position's fixed `width` (so every loop has a fixed trip count).
+  struct IntervalEntry {
+    double value = 0.0;                   // the constant branch's value (h * 1.0), else 0
+    double h = 0.0, p = 0.0, den = 1.0;   // the linear branch (h = 0, p = 0, den = 1 for a constant)
+    int offset = 0;                       // list index j_d times the position's tuple stride; padding: `pad_offset`
+    int clip = 0;                         // 1: h * Min(1, (x - p) / den) (Trapezoid a..b)
+  };
+  struct IntervalPosition {
+    int input = 0;
+    bool lock_range = false;
+    double minimum = 0.0, maximum = 1.0;  // the input's range (lock-range)
+    // Bucket b = clamp(trunc((x - origin) * scale), 0, last) is monotone in
+    // x; the record of bucket b holds its (<= 2, +inf padded) cuts and the
+    // entry begin of each interval it meets: begin[#{its cuts <= x}].
+    double origin = 0.0, scale = 0.0, last = 0.0;
+    int bucket_begin = 0;                 // into interval_buckets_
+    int width = 0;                        // entries per interval (the same W for every position); an
+                                          // interval with more (only ones narrower than 1e-5) sends
+                                          // the row to the general path
+  };
+  struct IntervalOutput {
+    int output = 0;
+    bool weighted_average = true, lock_range = false, lock_previous = false;
+    double minimum = 0.0, maximum = 1.0, default_value = 0.0;
+  };
+  struct IntervalGrid {
+    int length = 0, conclusions = 0;      // L positions, K outputs (= every output)
+    IntervalPosition position[4];
+    IntervalOutput outputs[4];            // conclusion k's output
+    int rules = 0;                        // R; rule R is the "trash" rule of padded tuples (weight 0, constants 0)
+    int tuples = 1;                       // width^L: tuples visited per evaluation
+    bool in_order = false;                // tuple order is rule order: no bit set needed
+    // Evaluate's whole body for this (L, K, W, norm); returns
+    // false, having written nothing, on a non-finite input or an overfull
+    // interval (then the general path runs).
+    bool (*run)(const CompiledEngine&, const double*, Scratch&, double*) = nullptr;
+  };
+  struct IntervalBucket {
+    double cut[2] = {0.0, 0.0};
+    int begin[3] = {-1, -1, -1};          // into interval_entries_; -1: an interval with more than W entries
+  };
+  struct IntervalTables {                 // the per-tuple tables, as pointers for the hot loop
+    const int* tuple_rule;
+    const double* tuple_weights;
+    const double* tuple_constants;
+  };
+  IntervalGrid interval_grid_;
+  std::vector<IntervalBucket> interval_buckets_;
+  std::vector<IntervalEntry> interval_entries_;
+  // Per tuple index t in [0, (L + 1) R) (a tuple with padding has t >= R):
+  // its rule (R for padding), weight (0 for padding) and the rule's K
+  // constants (0 for padding); and per rule r <= R the K constants.
+  std::vector<int> interval_tuple_rule_;
+  std::vector<double> interval_tuple_weights_;
+  std::vector<double> interval_tuple_constants_;
+  std::vector<double> interval_constants_;
+
   // --- outputs ------------------------------------------------------------
   struct Output {
     bool enabled = true;
@@ -344,6 +416,8 @@ class CompiledEngine {
   void ComputeMemberships(const double* values, double* mu) const;
   template <int L, int K, bool kProduct, bool kUnitWeights, bool kGrid>
   static void RunUniform(const CompiledEngine& ce, const Block& block, Scratch& s);
+  template <int L, int K, int W, bool kProduct>
+  static bool RunIntervalGrid(const CompiledEngine& ce, const double* inputs, Scratch& s, double* outputs);
   double RunAntecedent(const CompiledRule& rule, const Block& block, Scratch& s) const;
   double OutputActivationDegree(int output, int term, const Scratch& s) const;
   void Fire(const CompiledRule& rule, const Block& block, double degree, Scratch& s) const;
