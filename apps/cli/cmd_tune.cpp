@@ -1,5 +1,13 @@
 // `flctune tune CAMPAIGN.toml [--out DIR] [--seed N] [--threads N] [--resume]
-// [--force] [--set key=value]...`: run a tuning campaign (apps/campaign.hpp).
+// [--force] [--set key=value]... [--islands | --master-worker]`: run a tuning
+// campaign (apps/campaign.hpp).
+//
+// Under MPI (`mpirun -np N flctune tune ... --islands` or `--master-worker`)
+// every rank runs this command; rank 0 prints and writes the run directory.
+// An MPI launch of N > 1 ranks without either flag is refused (N copies of a
+// single-process run would write one directory at once). An error every
+// rank meets at the start (apps::StartError) ends all ranks normally; an
+// error on one rank during the run ends the job (MPI_Abort).
 //
 // Everything is checked before anything is written (campaign_config.hpp);
 // a bad campaign exits 1 with "file:line: key: message". Ctrl-C (SIGINT) or
@@ -20,6 +28,7 @@
 #include "commands.hpp"
 #include "flctune/apps/campaign.hpp"
 #include "flctune/apps/campaign_config.hpp"
+#include "flctune/optimizers/communicator.hpp"
 
 namespace flctune::cli {
 namespace {
@@ -56,24 +65,60 @@ struct TuneArgs {
   int threads = -1;
   bool resume = false;
   bool force = false;
+  bool islands = false;
+  bool master_worker = false;
   std::vector<std::string> set;
 };
 
+void PrintResult(const TuneArgs& a, const apps::TuneResult& r) {
+  if (r.status == apps::TuneStatus::kInterrupted) {
+    throw std::runtime_error("interrupted after generation " + std::to_string(r.generations) + "; checkpoint written to " +
+                             r.run_dir + "/checkpoint.json; continue with: flctune tune " + a.campaign + " --out " +
+                             r.run_dir + " --resume" + (a.islands ? " --islands (same number of ranks)" : ""));
+  }
+  std::printf("run directory: %s\n", r.run_dir.c_str());
+  if (r.islands > 1) std::printf("%d islands, %llu migrants accepted (migrations.csv)\n", r.islands,
+                                 static_cast<unsigned long long>(r.migrations));
+  std::printf("%d generations, %llu training evaluations, %.1f s; validation cost: hand-made %.4f, tuned %.4f (generation %d)\n\n",
+              r.generations, static_cast<unsigned long long>(r.evaluations), r.total_s, r.template_validation_cost,
+              r.best_validation_cost, r.best_generation);
+  std::printf("%s", apps::ComparisonMarkdown(r.comparison).c_str());
+}
+
 void RunTune(const TuneArgs& a, const CLI::App& cmd) {
+  if (a.islands && a.master_worker) throw std::runtime_error("tune: --islands and --master-worker exclude each other");
+  const bool mpi = a.islands || a.master_worker;
+  if (!mpi && opt::LaunchedWithSeveralRanks()) {
+    throw std::runtime_error(
+        "tune: started by an MPI launcher with several ranks, but neither --islands nor --master-worker was given "
+        "(each rank would run the same single-process campaign into one directory)");
+  }
   apps::CampaignOverrides ov;
   ov.set = a.set;
   if (cmd.count("--seed")) ov.has_seed = true, ov.seed = a.seed;
   if (a.threads >= 0) ov.has_threads = true, ov.threads = a.threads;
-  // Validation first: nothing is written for a bad campaign.
+  // Validation first: nothing is written for a bad campaign (every rank
+  // reads the same file, so every rank stops here alike).
   const apps::CampaignConfig config = apps::LoadCampaign(a.campaign, ov);
   const apps::CampaignInputs inputs = apps::PrepareCampaign(config);
+
+  std::unique_ptr<opt::MpiSession> session;
+  std::unique_ptr<opt::Communicator> comm;
+  if (mpi) {
+    session = std::make_unique<opt::MpiSession>();
+    comm = session->World();
+  }
+  const bool rank0 = !comm || comm->rank() == 0;
 
   apps::TuneOptions to;
   to.out_dir = a.out.empty() ? "runs/" + config.name : a.out;
   to.resume = a.resume;
   to.force = a.force;
   to.stop = &g_stop;
-  const bool tty = ::isatty(STDERR_FILENO) == 1;
+  to.comm = comm.get();
+  to.parallelism = a.islands ? apps::Parallelism::kIslands
+                             : a.master_worker ? apps::Parallelism::kMasterWorker : apps::Parallelism::kSingle;
+  const bool tty = rank0 && ::isatty(STDERR_FILENO) == 1;
   if (tty) {
     to.progress = [](const apps::TuneProgress& p) {
       std::fprintf(stderr, "\r\033[Kgeneration %d/%d  best %.4f  validation best %.4f  %.1f eval/s  ETA %s", p.generation,
@@ -91,25 +136,35 @@ void RunTune(const TuneArgs& a, const CLI::App& cmd) {
   apps::TuneResult r;
   try {
     r = apps::RunCampaign(config, inputs, to);
-  } catch (...) {
+  } catch (const apps::StartError& e) {
+    // Every rank is here: the failing rank says why, then all leave
+    // normally. The barrier keeps the others from exiting first: mpirun
+    // kills the job at the first non-zero exit, which could cut the message.
+    std::signal(SIGINT, SIG_DFL);
+    std::signal(SIGTERM, SIG_DFL);
+    if (e.what()[0] != '\0') {
+      std::fprintf(stderr, "flctune: %s\n", e.what());
+      std::fflush(stderr);
+    }
+    if (comm) comm->Barrier();
+    throw QuietExit{};
+  } catch (const std::exception& e) {
     std::signal(SIGINT, SIG_DFL);
     std::signal(SIGTERM, SIG_DFL);
     if (tty) std::fprintf(stderr, "\n");
+    if (comm && comm->size() > 1) {
+      // The other ranks may wait in a collective for this one: end the job.
+      std::fprintf(stderr, "flctune (rank %d of %d): error: %s\n", comm->rank(), comm->size(), e.what());
+      std::fflush(stderr);
+      comm->Abort(1);
+    }
     throw;
   }
   std::signal(SIGINT, SIG_DFL);
   std::signal(SIGTERM, SIG_DFL);
   if (tty) std::fprintf(stderr, "\r\033[K");
-  if (r.status == apps::TuneStatus::kInterrupted) {
-    throw std::runtime_error("interrupted after generation " + std::to_string(r.generations) + "; checkpoint written to " +
-                             r.run_dir + "/checkpoint.json; continue with: flctune tune " + a.campaign + " --out " +
-                             r.run_dir + " --resume");
-  }
-  std::printf("run directory: %s\n", r.run_dir.c_str());
-  std::printf("%d generations, %llu training evaluations, %.1f s; validation cost: hand-made %.4f, tuned %.4f (generation %d)\n\n",
-              r.generations, static_cast<unsigned long long>(r.evaluations), r.total_s, r.template_validation_cost,
-              r.best_validation_cost, r.best_generation);
-  std::printf("%s", apps::ComparisonMarkdown(r.comparison).c_str());
+  if (r.writer) PrintResult(a, r);
+  else if (r.status == apps::TuneStatus::kInterrupted) throw QuietExit{};
 }
 
 }  // namespace
@@ -125,6 +180,11 @@ void AddTuneCommand(CLI::App& app) {
   cmd->add_flag("--resume", args->resume, "Continue the run directory's checkpoint to the same result");
   cmd->add_flag("--force", args->force, "Replace an existing run directory");
   cmd->add_option("--set", args->set, "Override a campaign key, e.g. --set optimizer.method=pso+nlopt (repeatable)");
+  cmd->add_flag("--islands", args->islands,
+                "Island model over MPI: one island per rank, migration as in the [islands] table "
+                "(mpirun -np N flctune tune ... --islands)");
+  cmd->add_flag("--master-worker", args->master_worker,
+                "One population, its evaluations spread over the MPI ranks: the single-process result, faster");
   cmd->callback([args, cmd] { RunTune(*args, *cmd); });
 }
 

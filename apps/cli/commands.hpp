@@ -7,6 +7,10 @@
 
 namespace flctune::cli {
 
+// Thrown by a command whose failure was already reported (e.g. by another
+// MPI rank): main() exits 1 without printing anything.
+struct QuietExit {};
+
 // One declaration per command, e.g. void AddInferCommand(CLI::App& app);
 
 void AddScenariosCommand(CLI::App& app);

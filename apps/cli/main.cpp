@@ -29,6 +29,8 @@ int main(int argc, char** argv) {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
     return app.exit(e);
+  } catch (const flctune::cli::QuietExit&) {
+    return 1;
   } catch (const std::exception& e) {
     std::cerr << "flctune: " << e.what() << "\n";
     return 1;

@@ -6,94 +6,133 @@
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
+#include <functional>
 #include <limits>
 #include <sstream>
 #include <stdexcept>
 
 #include <nlohmann/json.hpp>
 
+#include "campaign_internal.hpp"
+#include "flctune/base/atomic_file.hpp"
 #include "flctune/core/formats.hpp"
 #include "flctune/optimizers/checkpoint.hpp"
-#include "flctune/optimizers/ga.hpp"
+#include "flctune/optimizers/master_worker.hpp"
 #include "flctune/optimizers/memetic.hpp"
-#include "flctune/optimizers/pso.hpp"
-#include "flctune/base/atomic_file.hpp"
 #include "flctune/sim/fuzzy_controller.hpp"
 
 namespace flctune::apps {
 
-namespace fs = std::filesystem;
+namespace internal {
 
-namespace {
-
-constexpr const char* kCheckpointFormat = "flctune-campaign-checkpoint";
-const double kNaN = std::numeric_limits<double>::quiet_NaN();
-
-double Since(std::chrono::steady_clock::time_point t0) {
-  return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+void Bookkeeping::Consider(const std::vector<double>& genome, double cost, double training, int generation) {
+  if (cost < best_validation) {
+    best_validation = cost;
+    best_genome = genome;
+    best_training = training;
+    best_generation = generation;
+  }
 }
 
-bool IsGa(opt::Method m) { return m == opt::Method::kGa || m == opt::Method::kGaNlopt; }
-
-// The campaign's own state next to the optimizer's: what a resume needs to
-// continue to the same result.
-struct Bookkeeping {
-  double template_validation = kNaN;
-  std::vector<double> best_genome;  // validation-best so far
-  double best_validation = std::numeric_limits<double>::infinity();
-  double best_training = kNaN;
-  int best_generation = -1;
-  std::vector<double> last_genome;  // last validated incumbent (cache)
-  double last_validation = kNaN;
-  std::vector<LogRow> log;
-  bool finished = false;
-
-  nlohmann::json ToJson() const {
-    nlohmann::json rows = nlohmann::json::array();
-    for (const LogRow& r : log) {
-      rows.push_back({r.generation, r.evaluations, opt::EncodeDouble(r.best), opt::EncodeDouble(r.mean),
-                      opt::EncodeDouble(r.std), opt::EncodeDouble(r.validation), opt::EncodeDouble(r.elapsed_s)});
-    }
-    return {{"template_validation", opt::EncodeDouble(template_validation)},
-            {"best_genome", opt::EncodeDoubles(best_genome)},
-            {"best_validation", opt::EncodeDouble(best_validation)},
-            {"best_training", opt::EncodeDouble(best_training)},
-            {"best_generation", best_generation},
-            {"last_genome", opt::EncodeDoubles(last_genome)},
-            {"last_validation", opt::EncodeDouble(last_validation)},
-            {"finished", finished},
-            {"log", rows}};
+nlohmann::json Bookkeeping::ToJson() const {
+  nlohmann::json rows = nlohmann::json::array();
+  for (const LogRow& r : log) {
+    rows.push_back({r.generation, r.evaluations, opt::EncodeDouble(r.best), opt::EncodeDouble(r.mean),
+                    opt::EncodeDouble(r.std), opt::EncodeDouble(r.validation), opt::EncodeDouble(r.elapsed_s)});
   }
-  static Bookkeeping FromJson(const nlohmann::json& j) {
-    Bookkeeping b;
-    b.template_validation = opt::DecodeDouble(j.at("template_validation").get<std::string>(), "template_validation");
-    b.best_genome = opt::DecodeDoubles(j.at("best_genome"), "best_genome");
-    b.best_validation = opt::DecodeDouble(j.at("best_validation").get<std::string>(), "best_validation");
-    b.best_training = opt::DecodeDouble(j.at("best_training").get<std::string>(), "best_training");
-    b.best_generation = j.at("best_generation").get<int>();
-    b.last_genome = opt::DecodeDoubles(j.at("last_genome"), "last_genome");
-    b.last_validation = opt::DecodeDouble(j.at("last_validation").get<std::string>(), "last_validation");
-    b.finished = j.at("finished").get<bool>();
-    for (const auto& r : j.at("log")) {
-      LogRow row;
-      row.generation = r.at(0).get<int>();
-      row.evaluations = r.at(1).get<std::uint64_t>();
-      row.best = opt::DecodeDouble(r.at(2).get<std::string>());
-      row.mean = opt::DecodeDouble(r.at(3).get<std::string>());
-      row.std = opt::DecodeDouble(r.at(4).get<std::string>());
-      row.validation = opt::DecodeDouble(r.at(5).get<std::string>());
-      row.elapsed_s = opt::DecodeDouble(r.at(6).get<std::string>());
-      b.log.push_back(row);
-    }
-    return b;
+  nlohmann::json islands = nlohmann::json::array();
+  for (const IslandRow& r : island_log) {
+    islands.push_back({r.generation, r.island, r.evaluations, opt::EncodeDouble(r.best), opt::EncodeDouble(r.mean),
+                       opt::EncodeDouble(r.std), opt::EncodeDouble(r.diversity)});
   }
-};
+  nlohmann::json migrated = nlohmann::json::array();
+  for (const MigrationRow& r : migrations) {
+    migrated.push_back({r.generation, r.island, r.sources, r.received, r.accepted, opt::EncodeDouble(r.best_received)});
+  }
+  return {{"template_validation", opt::EncodeDouble(template_validation)},
+          {"best_genome", opt::EncodeDoubles(best_genome)},
+          {"best_validation", opt::EncodeDouble(best_validation)},
+          {"best_training", opt::EncodeDouble(best_training)},
+          {"best_generation", best_generation},
+          {"last_genome", opt::EncodeDoubles(cache.genome)},
+          {"last_validation", opt::EncodeDouble(cache.cost)},
+          {"finished", finished},
+          {"log", rows},
+          {"island_log", islands},
+          {"migrations", migrated}};
+}
+
+Bookkeeping Bookkeeping::FromJson(const nlohmann::json& j) {
+  Bookkeeping b;
+  b.template_validation = opt::DecodeDouble(j.at("template_validation").get<std::string>(), "template_validation");
+  b.best_genome = opt::DecodeDoubles(j.at("best_genome"), "best_genome");
+  b.best_validation = opt::DecodeDouble(j.at("best_validation").get<std::string>(), "best_validation");
+  b.best_training = opt::DecodeDouble(j.at("best_training").get<std::string>(), "best_training");
+  b.best_generation = j.at("best_generation").get<int>();
+  b.cache.genome = opt::DecodeDoubles(j.at("last_genome"), "last_genome");
+  b.cache.cost = opt::DecodeDouble(j.at("last_validation").get<std::string>(), "last_validation");
+  b.finished = j.at("finished").get<bool>();
+  for (const auto& r : j.at("log")) {
+    LogRow row;
+    row.generation = r.at(0).get<int>();
+    row.evaluations = r.at(1).get<std::uint64_t>();
+    row.best = opt::DecodeDouble(r.at(2).get<std::string>());
+    row.mean = opt::DecodeDouble(r.at(3).get<std::string>());
+    row.std = opt::DecodeDouble(r.at(4).get<std::string>());
+    row.validation = opt::DecodeDouble(r.at(5).get<std::string>());
+    row.elapsed_s = opt::DecodeDouble(r.at(6).get<std::string>());
+    b.log.push_back(row);
+  }
+  for (const auto& r : j.at("island_log")) {
+    IslandRow row;
+    row.generation = r.at(0).get<int>();
+    row.island = r.at(1).get<int>();
+    row.evaluations = r.at(2).get<std::uint64_t>();
+    row.best = opt::DecodeDouble(r.at(3).get<std::string>());
+    row.mean = opt::DecodeDouble(r.at(4).get<std::string>());
+    row.std = opt::DecodeDouble(r.at(5).get<std::string>());
+    row.diversity = opt::DecodeDouble(r.at(6).get<std::string>());
+    b.island_log.push_back(row);
+  }
+  for (const auto& r : j.at("migrations")) {
+    MigrationRow row;
+    row.generation = r.at(0).get<int>();
+    row.island = r.at(1).get<int>();
+    row.sources = r.at(2).get<std::vector<int>>();
+    row.received = r.at(3).get<int>();
+    row.accepted = r.at(4).get<int>();
+    row.best_received = opt::DecodeDouble(r.at(5).get<std::string>());
+    b.migrations.push_back(row);
+  }
+  return b;
+}
+
+NavigationObjective MakeObjective(const CampaignConfig& c, const CampaignInputs& in) {
+  ObjectiveSetup setup;
+  setup.codec = std::make_shared<const core::Codec>(in.codec);
+  setup.train = in.train;
+  setup.robot = c.robot;
+  setup.sensor = c.sensor;
+  setup.world = c.world;
+  setup.fitness = c.fitness;
+  setup.seed = c.seed;
+  setup.threads = c.threads;
+  return NavigationObjective(setup);
+}
+
+double Validate(const NavigationObjective& objective, const CampaignInputs& in, std::uint64_t validation_seed,
+                const std::vector<double>& genome, ValidationCache& cache) {
+  if (genome != cache.genome) {
+    cache.cost = objective.AggregatedCosts({genome}, in.validation, validation_seed)[0];
+    cache.genome = genome;
+  }
+  return cache.cost;
+}
 
 void Write(const fs::path& dir, const std::string& name, const std::string& text) {
   WriteFileAtomic((dir / name).string(), text);
 }
 
-// Step 0 of the header comment.
 fs::path PrepareRunDirectory(const CampaignConfig& config, const TuneOptions& options, nlohmann::json* checkpoint) {
   if (options.out_dir.empty()) throw std::runtime_error("no run directory (--out DIR)");
   const fs::path dir = fs::path(options.out_dir);
@@ -124,6 +163,7 @@ fs::path PrepareRunDirectory(const CampaignConfig& config, const TuneOptions& op
   if (!fs::create_directory(tmp, ec)) throw std::runtime_error(tmp.string() + ": cannot create (" + ec.message() + ")");
   try {
     Write(tmp, "campaign.toml", WriteResolvedCampaign(config, true));
+    if (options.parallelism == Parallelism::kIslands) fs::create_directory(tmp / "islands");
     if (fs::exists(dir)) fs::remove_all(dir);
     fs::rename(tmp, dir);
   } catch (const std::exception& e) {
@@ -132,6 +172,28 @@ fs::path PrepareRunDirectory(const CampaignConfig& config, const TuneOptions& op
   }
   return dir;
 }
+
+nlohmann::json ParallelJson(Parallelism p, int islands) {
+  return {{"mode", ToString(p)}, {"islands", p == Parallelism::kIslands ? islands : 1}};
+}
+
+void CheckResumable(const nlohmann::json& checkpoint, const fs::path& path, Parallelism parallelism, int islands,
+                    const std::string& campaign_file) {
+  const bool was_islands = checkpoint.contains("parallel") && checkpoint.at("parallel").value("mode", "") == "islands";
+  const int was_count = was_islands ? checkpoint.at("parallel").value("islands", 0) : 1;
+  const bool is_islands = parallelism == Parallelism::kIslands;
+  if (was_islands == is_islands && (!is_islands || was_count == islands)) return;
+  const std::string how = was_islands ? "mpirun -np " + std::to_string(was_count) + " flctune tune " + campaign_file +
+                                            " --islands --resume ..."
+                                      : "flctune tune " + campaign_file + " --resume ... (or with --master-worker)";
+  const std::string what = was_islands ? "an island run of " + std::to_string(was_count) + " islands"
+                                       : "a single-population run";
+  const std::string now = is_islands ? std::to_string(islands) + " islands" : std::string("one population");
+  throw std::runtime_error(path.string() + ": written by " + what + "; this run has " + now +
+                           " (the islands' states cannot be split or merged); resume it with: " + how);
+}
+
+namespace {
 
 std::string Hex(double v) { return opt::EncodeDouble(v); }
 nlohmann::json Num(double v) {
@@ -176,164 +238,24 @@ std::string ReportMarkdown(const CampaignConfig& c, const CampaignInputs& in, co
        "- `comparison.md`, `comparison.json`: the test-set comparison with per-episode results\n"
        "- `checkpoint.json`: optimizer state and campaign bookkeeping (`--resume`)\n"
        "- `campaign.toml`: the campaign as resolved (every default filled in)\n";
+  if (r.islands > 1) {
+    o << "- `islands.csv`, `migrations.csv`: per-island statistics and every migration (" << r.islands
+      << " islands, " << r.migrations << " accepted migrants); `islands/`: each island's checkpoint\n";
+  }
   return o.str();
 }
 
-template <class State>
-State StartState(const CampaignConfig& c, const opt::Bounds& bounds, const opt::Batch& initial);
-template <>
-opt::GaState StartState<opt::GaState>(const CampaignConfig& c, const opt::Bounds& b, const opt::Batch& initial) {
-  return opt::GaState::Start(b, c.optimizer.ga, initial);
-}
-template <>
-opt::PsoState StartState<opt::PsoState>(const CampaignConfig& c, const opt::Bounds& b, const opt::Batch& initial) {
-  return opt::PsoState::Start(b, c.optimizer.pso, initial);
-}
 
-template <class State>
-State StateFromJson(const nlohmann::json& j);
-template <>
-opt::GaState StateFromJson<opt::GaState>(const nlohmann::json& j) {
-  return opt::GaState::FromJson(j);
-}
-template <>
-opt::PsoState StateFromJson<opt::PsoState>(const nlohmann::json& j) {
-  return opt::PsoState::FromJson(j);
-}
+}  // namespace
 
-template <class State>
-TuneResult Run(const CampaignConfig& c, const CampaignInputs& in, const TuneOptions& options, const fs::path& dir,
-               const nlohmann::json& checkpoint) {
-  const auto t0 = std::chrono::steady_clock::now();
-  TuneResult result;
-  result.run_dir = dir.string();
-  ObjectiveSetup setup;
-  setup.codec = std::make_shared<const core::Codec>(in.codec);
-  setup.train = in.train;
-  setup.robot = c.robot;
-  setup.sensor = c.sensor;
-  setup.world = c.world;
-  setup.fitness = c.fitness;
-  setup.seed = c.seed;
-  setup.threads = c.threads;
-  const NavigationObjective objective(setup);
-  opt::Problem problem(objective, "navigation");
-  problem.set_threads(c.threads);
-  const std::uint64_t validation_seed = NoiseSeed(c.seed, NoisePurpose::kValidation);
-  const std::string fingerprint = WriteResolvedCampaign(c, false);
-
-  Bookkeeping book;
-  State state = [&] {
-    if (!checkpoint.is_null()) {
-      book = Bookkeeping::FromJson(checkpoint.at("campaign"));
-      return StateFromJson<State>(checkpoint.at("optimizer"));
-    }
-    opt::Batch initial;
-    if (c.seed_with_template) initial.push_back(in.codec.template_genome());
-    return StartState<State>(c, objective.bounds(), initial);
-  }();
-  if (checkpoint.is_null()) {
-    // The template is the first candidate: the tuned controller must beat it
-    // on validation to be reported at all.
-    book.template_validation = objective.AggregatedCosts({in.codec.template_genome()}, in.validation, validation_seed)[0];
-    book.best_genome = in.codec.template_genome();
-    book.best_validation = book.template_validation;
-    book.best_generation = -1;
-  }
-
-  auto write_checkpoint = [&](const State& s) {
-    nlohmann::json j;
-    j["format"] = kCheckpointFormat;
-    j["version"] = 1;
-    j["fingerprint"] = fingerprint;
-    j["method"] = opt::ToString(c.optimizer.method);
-    j["generation"] = s.generation();
-    j["evaluations"] = s.evaluations();
-    j["optimizer"] = s.ToJson();
-    j["campaign"] = book.ToJson();
-    opt::WriteCheckpointAtomic((dir / "checkpoint.json").string(), j);
-  };
-  auto validate = [&](const std::vector<double>& genome, double training, int generation) {
-    double cost;
-    if (genome == book.last_genome) {
-      cost = book.last_validation;
-    } else {
-      cost = objective.AggregatedCosts({genome}, in.validation, validation_seed)[0];
-      book.last_genome = genome;
-      book.last_validation = cost;
-    }
-    if (cost < book.best_validation) {
-      book.best_validation = cost;
-      book.best_genome = genome;
-      book.best_training = training;
-      book.best_generation = generation;
-    }
-    return cost;
-  };
-
-  const std::uint64_t session_start_evals = state.started() ? state.evaluations() : 0;
-  int session_generations = 0;
-  const opt::Observer observer = [&](const opt::GenerationRecord& rec) {
-    double v = kNaN;
-    const bool stopping = options.stop && options.stop->load();
-    if (rec.generation % c.validate_every == 0 || rec.generation >= c.optimizer.stopping.max_generations) {
-      v = validate(state.best_x(), state.best_f(), rec.generation);
-    }
-    book.log.push_back(LogRow{rec.generation, rec.evaluations, rec.best_f, rec.mean_f, rec.std_f, v, rec.elapsed_s});
-    Write(dir, "log.csv", LogCsv(book.log));
-    write_checkpoint(state);
-    ++session_generations;
-    if (options.progress) {
-      TuneProgress p;
-      p.generation = rec.generation;
-      p.max_generations = c.optimizer.stopping.max_generations;
-      p.best = rec.best_f;
-      p.validation_best = book.best_validation;
-      p.evaluations = rec.evaluations;
-      p.elapsed_s = Since(t0);
-      p.evaluations_per_s = p.elapsed_s > 0 ? static_cast<double>(rec.evaluations - session_start_evals) / p.elapsed_s : 0;
-      p.eta_s = session_generations > 0
-                    ? p.elapsed_s / session_generations * std::max(0, p.max_generations - rec.generation)
-                    : kNaN;
-      options.progress(p);
-    }
-    return stopping ? opt::Decision::kStop : opt::Decision::kContinue;
-  };
-
-  if (!book.finished) {
-    result.summary = opt::Optimize(problem, state, c.optimizer, observer);
-    if (result.summary.termination == opt::Termination::kUserStop) {
-      result.status = TuneStatus::kInterrupted;
-      result.generations = state.generation();
-      result.evaluations = state.evaluations();
-      result.best_genome = book.best_genome;
-      result.best_validation_cost = book.best_validation;
-      result.template_validation_cost = book.template_validation;
-      result.best_generation = book.best_generation;
-      result.stats = objective.stats();
-      result.total_s = Since(t0);
-      return result;
-    }
-    if (result.summary.termination == opt::Termination::kFailure) {
-      throw std::runtime_error("optimizer failed: " + result.summary.message);
-    }
-    // The end refinement's point (or the last incumbent) is a candidate too.
-    if (state.started()) {
-      const double v = validate(state.best_x(), state.best_f(), state.generation());
-      if (!book.log.empty() && std::isnan(book.log.back().validation)) book.log.back().validation = v;
-    }
-    book.finished = true;
-    write_checkpoint(state);
-    Write(dir, "log.csv", LogCsv(book.log));
-  }
-  result.generations = state.generation();
-  result.evaluations = state.evaluations();
+void WriteOutputs(const CampaignConfig& c, const CampaignInputs& in, const NavigationObjective& objective,
+                  const fs::path& dir, const TuneOptions& options, const Bookkeeping& book, double training_best,
+                  std::uint64_t session_start_evals, const nlohmann::json& parallel,
+                  std::chrono::steady_clock::time_point t0, TuneResult& result) {
   result.best_genome = book.best_genome;
   result.best_validation_cost = book.best_validation;
   result.template_validation_cost = book.template_validation;
   result.best_generation = book.best_generation;
-
-  // Outputs.
   if (options.status) options.status("writing the tuned rule set");
   const core::Engine tuned = in.codec.Decode(book.best_genome);
   core::Engine tuned_named = tuned;
@@ -420,7 +342,7 @@ TuneResult Run(const CampaignConfig& c, const CampaignInputs& in, const TuneOpti
   s["optimizer_message"] = result.summary.message;
   s["generations"] = result.generations;
   s["evaluations"] = result.evaluations;
-  s["training_best_cost"] = Num(state.started() ? state.best_f() : kNaN);
+  s["training_best_cost"] = Num(training_best);
   s["template_validation_cost"] = Num(book.template_validation);
   s["best_validation_cost"] = Num(book.best_validation);
   s["best_training_cost"] = Num(book.best_training);
@@ -448,11 +370,176 @@ TuneResult Run(const CampaignConfig& c, const CampaignInputs& in, const TuneOpti
                    result.total_s > 0 ? static_cast<double>(result.evaluations - session_start_evals) / result.total_s : 0.0},
                   {"share_outside_rollouts",
                    result.total_s > 0 ? 1.0 - (st.rollout_s + compare_s) / result.total_s : 0.0}};
+  s["parallel"] = parallel;
   Write(dir, "summary.json", s.dump(1) + "\n");
+}
+
+}  // namespace internal
+
+namespace {
+
+using namespace internal;
+
+// The single-process run; with kMasterWorker, rank 0's part of it (its
+// training batches are evaluated over all ranks).
+template <class State>
+TuneResult RunSingle(const CampaignConfig& c, const CampaignInputs& in, const TuneOptions& options, const fs::path& dir,
+                     const nlohmann::json& checkpoint, opt::Problem& problem, const NavigationObjective& objective,
+                     const std::function<void()>& search_done = {}) {
+  const auto t0 = std::chrono::steady_clock::now();
+  TuneResult result;
+  result.run_dir = dir.string();
+  const std::uint64_t validation_seed = NoiseSeed(c.seed, NoisePurpose::kValidation);
+  const std::string fingerprint = WriteResolvedCampaign(c, false);
+
+  Bookkeeping book;
+  State state = [&] {
+    if (!checkpoint.is_null()) {
+      book = Bookkeeping::FromJson(checkpoint.at("campaign"));
+      return StateFromJson<State>(checkpoint.at("optimizer"));
+    }
+    opt::Batch initial;
+    if (c.seed_with_template) initial.push_back(in.codec.template_genome());
+    return StartState<State>(c.optimizer, objective.bounds(), initial);
+  }();
+  if (checkpoint.is_null()) {
+    // The template is the first candidate: the tuned controller must beat it
+    // on validation to be reported at all.
+    book.template_validation = objective.AggregatedCosts({in.codec.template_genome()}, in.validation, validation_seed)[0];
+    book.best_genome = in.codec.template_genome();
+    book.best_validation = book.template_validation;
+    book.best_generation = -1;
+  }
+
+  auto write_checkpoint = [&](const State& s) {
+    nlohmann::json j;
+    j["format"] = kCheckpointFormat;
+    j["version"] = 1;
+    j["fingerprint"] = fingerprint;
+    j["method"] = opt::ToString(c.optimizer.method);
+    j["generation"] = s.generation();
+    j["evaluations"] = s.evaluations();
+    j["optimizer"] = s.ToJson();
+    j["campaign"] = book.ToJson();
+    opt::WriteCheckpointAtomic((dir / "checkpoint.json").string(), j);
+  };
+  auto validate = [&](const std::vector<double>& genome, double training, int generation) {
+    const double cost = Validate(objective, in, validation_seed, genome, book.cache);
+    book.Consider(genome, cost, training, generation);
+    return cost;
+  };
+
+  const std::uint64_t session_start_evals = state.started() ? state.evaluations() : 0;
+  int session_generations = 0;
+  const opt::Observer observer = [&](const opt::GenerationRecord& rec) {
+    double v = kNaN;
+    const bool stopping = options.stop && options.stop->load();
+    if (rec.generation % c.validate_every == 0 || rec.generation >= c.optimizer.stopping.max_generations) {
+      v = validate(state.best_x(), state.best_f(), rec.generation);
+    }
+    book.log.push_back(LogRow{rec.generation, rec.evaluations, rec.best_f, rec.mean_f, rec.std_f, v, rec.elapsed_s});
+    Write(dir, "log.csv", LogCsv(book.log));
+    write_checkpoint(state);
+    ++session_generations;
+    if (options.progress) {
+      TuneProgress p;
+      p.generation = rec.generation;
+      p.max_generations = c.optimizer.stopping.max_generations;
+      p.best = rec.best_f;
+      p.validation_best = book.best_validation;
+      p.evaluations = rec.evaluations;
+      p.elapsed_s = Since(t0);
+      p.evaluations_per_s = p.elapsed_s > 0 ? static_cast<double>(rec.evaluations - session_start_evals) / p.elapsed_s : 0;
+      p.eta_s = session_generations > 0
+                    ? p.elapsed_s / session_generations * std::max(0, p.max_generations - rec.generation)
+                    : kNaN;
+      options.progress(p);
+    }
+    return stopping ? opt::Decision::kStop : opt::Decision::kContinue;
+  };
+
+  if (!book.finished) result.summary = opt::Optimize(problem, state, c.optimizer, observer);
+  if (search_done) search_done();  // no training evaluation follows
+  if (!book.finished) {
+    if (result.summary.termination == opt::Termination::kUserStop) {
+      result.status = TuneStatus::kInterrupted;
+      result.generations = state.generation();
+      result.evaluations = state.evaluations();
+      result.best_genome = book.best_genome;
+      result.best_validation_cost = book.best_validation;
+      result.template_validation_cost = book.template_validation;
+      result.best_generation = book.best_generation;
+      result.stats = objective.stats();
+      result.total_s = Since(t0);
+      return result;
+    }
+    if (result.summary.termination == opt::Termination::kFailure) {
+      throw std::runtime_error("optimizer failed: " + result.summary.message);
+    }
+    // The end refinement's point (or the last incumbent) is a candidate too.
+    if (state.started()) {
+      const double v = validate(state.best_x(), state.best_f(), state.generation());
+      if (!book.log.empty() && std::isnan(book.log.back().validation)) book.log.back().validation = v;
+    }
+    book.finished = true;
+    write_checkpoint(state);
+    Write(dir, "log.csv", LogCsv(book.log));
+  }
+  result.generations = state.generation();
+  result.evaluations = state.evaluations();
+  WriteOutputs(c, in, objective, dir, options, book, state.started() ? state.best_f() : kNaN, session_start_evals,
+               ParallelJson(options.parallelism, 1), t0, result);
   return result;
 }
 
+TuneResult RunSinglePopulation(const CampaignConfig& config, const CampaignInputs& inputs, const TuneOptions& options) {
+  const bool distributed = options.parallelism == Parallelism::kMasterWorker && options.comm && options.comm->size() > 1;
+  nlohmann::json checkpoint;  // null for a fresh run
+  fs::path dir;
+  auto prepare = [&] {
+    dir = PrepareRunDirectory(config, options, &checkpoint);
+    if (!checkpoint.is_null()) CheckResumable(checkpoint, dir / "checkpoint.json", options.parallelism, 1, config.file);
+  };
+  const NavigationObjective objective = MakeObjective(config, inputs);
+  opt::Problem local(objective, "navigation");
+  local.set_threads(config.threads);
+  if (!distributed) {
+    prepare();
+    if (IsGa(config.optimizer.method)) {
+      return RunSingle<opt::GaState>(config, inputs, options, dir, checkpoint, local, objective);
+    }
+    return RunSingle<opt::PsoState>(config, inputs, options, dir, checkpoint, local, objective);
+  }
+  opt::Communicator& comm = *options.comm;
+  Agreed(comm, comm.rank() == 0, prepare);
+  if (comm.rank() != 0) {
+    opt::ServeEvaluations(local, comm);
+    TuneResult r;
+    r.writer = false;
+    r.run_dir = options.out_dir;
+    return r;
+  }
+  opt::Problem problem = opt::DistributedProblem(local, comm);
+  // The workers are released as soon as no training batch is left (the
+  // outputs and the test comparison run on rank 0). An exception before
+  // that ends the job in the caller (Abort), or the workers would wait.
+  const std::function<void()> release = [&comm] { opt::ReleaseWorkers(comm); };
+  if (IsGa(config.optimizer.method)) {
+    return RunSingle<opt::GaState>(config, inputs, options, dir, checkpoint, problem, objective, release);
+  }
+  return RunSingle<opt::PsoState>(config, inputs, options, dir, checkpoint, problem, objective, release);
+}
+
 }  // namespace
+
+const char* ToString(Parallelism p) {
+  switch (p) {
+    case Parallelism::kSingle: return "single";
+    case Parallelism::kIslands: return "islands";
+    case Parallelism::kMasterWorker: return "master-worker";
+  }
+  return "single";
+}
 
 std::string BestGenomeJson(const std::vector<std::string>& names, const std::vector<double>& genome,
                            double validation_cost, double training_cost, int generation) {
@@ -473,10 +560,12 @@ std::string BestGenomeJson(const std::vector<std::string>& names, const std::vec
 }
 
 TuneResult RunCampaign(const CampaignConfig& config, const CampaignInputs& inputs, const TuneOptions& options) {
-  nlohmann::json checkpoint;  // null for a fresh run
-  const fs::path dir = PrepareRunDirectory(config, options, &checkpoint);
-  if (IsGa(config.optimizer.method)) return Run<opt::GaState>(config, inputs, options, dir, checkpoint);
-  return Run<opt::PsoState>(config, inputs, options, dir, checkpoint);
+  if (options.parallelism != Parallelism::kSingle && options.comm == nullptr) {
+    throw std::invalid_argument(std::string("TuneOptions: parallelism ") + ToString(options.parallelism) +
+                                " needs a communicator (comm)");
+  }
+  if (options.parallelism == Parallelism::kIslands) return RunIslands(config, inputs, options);
+  return RunSinglePopulation(config, inputs, options);
 }
 
 }  // namespace flctune::apps

@@ -685,7 +685,20 @@ CampaignConfig ParseCampaign(const std::string& text, const std::string& file, c
     }
     rep.Finish();
   }
-  r.Allow({"tunable", "sensor", "world", "fitness", "optimizer", "budget", "report", "robot", "scenarios"});
+  if (const toml::table* it = r.Table("islands")) {
+    Reader isl(*it, "islands", file);
+    isl.Int("migration_interval", c.islands.migration_interval);
+    isl.Int("migrants", c.islands.migrants);
+    std::string topology;
+    if (isl.String("topology", topology)) {
+      auto t = opt::MigrationTopologyFromString(topology);
+      if (!t) isl.Fail("topology", "'" + topology + "' is not a topology (ring, fully_connected)");
+      c.islands.topology = *t;
+    }
+    isl.Finish();
+    if (auto e = opt::Validate(c.islands, InitialBatchSize(c))) throw ParseError(file, isl.TableLine(), "islands: " + *e);
+  }
+  r.Allow({"tunable", "sensor", "world", "fitness", "optimizer", "budget", "report", "robot", "scenarios", "islands"});
   r.Finish();
   return c;
 }
@@ -865,6 +878,8 @@ std::string WriteResolvedCampaign(const CampaignConfig& c, bool include_threads)
     << "\nwall_time_s = " << F(s.max_wall_time_s) << "\nstagnation_generations = " << s.stagnation_generations
     << "\nstagnation_tolerance = " << F(s.stagnation_tolerance) << "\ntarget_cost = " << F(s.target_f) << "\n";
   o << "\n[report]\ntrajectories = " << c.report_trajectories << "\n";
+  o << "\n[islands]\nmigration_interval = " << c.islands.migration_interval << "\nmigrants = " << c.islands.migrants
+    << "\ntopology = " << Quote(opt::ToString(c.islands.topology)) << "\n";
   return o.str();
 }
 

@@ -141,10 +141,22 @@ inline double GetDouble(const nlohmann::json& j, const char* name, const std::st
 template <class State>
 using AfterTell = std::function<void(State&, Problem&)>;
 
+// Turns this process's wish to stop (nothing = go on) into the decision all
+// cooperating processes take: the termination of the lowest-numbered island
+// that wants to stop, and that island's number. Islands agree through it so
+// that every rank ends at the same generation with the same termination.
+using Agreement = std::function<std::optional<std::pair<Termination, int>>(std::optional<Termination>)>;
+
+template <class State>
+struct DriveHooks {
+  AfterTell<State> after_tell;  // after each Tell(), before the observer; empty = none
+  Agreement agree;              // empty = this process decides alone
+};
+
 // Ask -> evaluate -> tell until a stopping rule holds.
 template <class State>
 Summary Drive(Problem& problem, State& state, const StoppingOptions& stopping, const Observer& observer,
-              const std::string& method, const AfterTell<State>& after_tell = {}) {
+              const std::string& method, const DriveHooks<State>& hooks = {}) {
   Summary summary;
   summary.method = method;
   summary.seed = state.options().seed;
@@ -166,6 +178,15 @@ Summary Drive(Problem& problem, State& state, const StoppingOptions& stopping, c
     summary.total_time_s = elapsed() - base_elapsed;
     return summary;
   };
+  // A local reason to stop (or none) -> what this process does: stop with
+  // its own reason, stop because another island did, or go on.
+  auto decide = [&](std::optional<std::pair<Termination, std::string>> local) {
+    if (!hooks.agree) return local;
+    const auto agreed = hooks.agree(local ? std::optional<Termination>(local->first) : std::nullopt);
+    if (!agreed || local) return local;
+    return std::optional<std::pair<Termination, std::string>>(std::make_pair(
+        agreed->first, "island " + std::to_string(agreed->second) + " ended the run (" + ToString(agreed->first) + ")"));
+  };
   if (auto error = Validate(stopping)) return finish(Termination::kFailure, *error);
   if (problem.dimension() != state.bounds().dimension()) {
     return finish(Termination::kFailure, "problem dimension " + std::to_string(problem.dimension()) +
@@ -173,30 +194,34 @@ Summary Drive(Problem& problem, State& state, const StoppingOptions& stopping, c
   }
   try {
     for (;;) {
-      if (auto stop = CheckStop(state.history(), stopping)) return finish(stop->first, stop->second);
+      auto stop = CheckStop(state.history(), stopping);
       const Batch& batch = state.Ask();
-      if (stopping.max_evaluations > 0 && state.evaluations() + batch.size() > stopping.max_evaluations) {
+      if (!stop && stopping.max_evaluations > 0 && state.evaluations() + batch.size() > stopping.max_evaluations) {
         if (!state.started()) {
-          return finish(Termination::kFailure, "max_evaluations = " + std::to_string(stopping.max_evaluations) +
-                                                   " is smaller than the initial population (" +
-                                                   std::to_string(batch.size()) + ")");
+          stop = std::make_pair(Termination::kFailure, "max_evaluations = " + std::to_string(stopping.max_evaluations) +
+                                                           " is smaller than the initial population (" +
+                                                           std::to_string(batch.size()) + ")");
+        } else {
+          stop = std::make_pair(Termination::kMaxEvaluations,
+                                "the next batch of " + std::to_string(batch.size()) + " would exceed max_evaluations = " +
+                                    std::to_string(stopping.max_evaluations) + " (used " +
+                                    std::to_string(state.evaluations()) + ")");
         }
-        return finish(Termination::kMaxEvaluations,
-                      "the next batch of " + std::to_string(batch.size()) + " would exceed max_evaluations = " +
-                          std::to_string(stopping.max_evaluations) + " (used " +
-                          std::to_string(state.evaluations()) + ")");
       }
+      if (auto decided = decide(std::move(stop))) return finish(decided->first, decided->second);
       BatchContext context;
       context.generation = static_cast<std::uint64_t>(state.generation() + 1);
       context.kind = BatchKind::kPopulation;
       context.index = state.AskSlots();
       const std::vector<double> f = problem.Evaluate(batch, context);
       state.Tell(f, elapsed());
-      if (after_tell) after_tell(state, problem);
+      if (hooks.after_tell) hooks.after_tell(state, problem);
+      std::optional<std::pair<Termination, std::string>> user_stop;
       if (observer && observer(state.history().back()) == Decision::kStop) {
-        return finish(Termination::kUserStop, "the observer stopped the run after generation " +
-                                                  std::to_string(state.generation()));
+        user_stop = std::make_pair(Termination::kUserStop,
+                                   "the observer stopped the run after generation " + std::to_string(state.generation()));
       }
+      if (auto decided = decide(std::move(user_stop))) return finish(decided->first, decided->second);
     }
   } catch (const std::exception& e) {
     return finish(Termination::kFailure, std::string("exception: ") + e.what());

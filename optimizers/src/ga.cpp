@@ -290,7 +290,7 @@ GenerationRecord GaState::Tell(const std::vector<double>& fitness, double elapse
   return r;
 }
 
-void GaState::Inject(const Genome& x, double f, std::uint64_t evaluations) {
+bool GaState::Inject(const Genome& x, double f, std::uint64_t evaluations) {
   if (!bounds_.Contains(x)) throw std::invalid_argument("GaState::Inject: genome outside the bounds or wrong length");
   if (!started()) throw std::logic_error("GaState::Inject before the initial population was told");
   if (!std::isfinite(f)) f = kInf;
@@ -298,7 +298,8 @@ void GaState::Inject(const Genome& x, double f, std::uint64_t evaluations) {
   evaluations_ += evaluations;
   const std::vector<std::size_t> rank = internal::Rank(fitness_);
   const std::size_t worst = rank.back();
-  if (f < fitness_[worst]) {
+  const bool replaced = f < fitness_[worst];
+  if (replaced) {
     population_[worst] = x;
     fitness_[worst] = f;
   }
@@ -310,6 +311,7 @@ void GaState::Inject(const Genome& x, double f, std::uint64_t evaluations) {
   r.best_f = best_f_;
   r.evaluations = evaluations_;
   internal::PopulationStats(population_, fitness_, bounds_, r);
+  return replaced;
 }
 
 std::vector<std::pair<Genome, double>> GaState::Best(int k) const {

@@ -1,6 +1,6 @@
 #include "flctune/optimizers/memetic.hpp"
 
-#include "common.hpp"
+#include "memetic_hooks.hpp"
 
 namespace flctune::opt {
 
@@ -21,7 +21,8 @@ Summary RefineAndInject(Problem& problem, State& state, const NloptOptions& opti
 bool UsesNlopt(Method m) { return m == Method::kGaNlopt || m == Method::kPsoNlopt; }
 
 template <class State>
-Summary Memetic(Problem& problem, State& state, const MemeticOptions& options, const Observer& observer) {
+Summary Memetic(Problem& problem, State& state, const MemeticOptions& options, const Observer& observer,
+                const internal::DriveHooks<State>& extra = {}) {
   if (auto error = Validate(options)) {
     Summary s;
     s.method = ToString(options.method);
@@ -35,22 +36,25 @@ Summary Memetic(Problem& problem, State& state, const MemeticOptions& options, c
   StoppingOptions global = options.stopping;
   if (budget > 0) global.max_evaluations = budget > reserve ? budget - reserve : 1;
 
-  internal::AfterTell<State> refine_periodically;
-  if (nlopt && options.refine_every > 0) {
-    refine_periodically = [&](State& s, Problem& p) {
-      if (s.generation() == 0 || s.generation() % options.refine_every != 0) return;
-      NloptOptions local = options.nlopt;
-      if (global.max_evaluations > 0) {
-        const std::uint64_t used = s.evaluations();
-        if (used >= global.max_evaluations) return;
-        local.max_evaluations = static_cast<int>(
-            std::min<std::uint64_t>(static_cast<std::uint64_t>(local.max_evaluations), global.max_evaluations - used));
-      }
-      RefineAndInject(p, s, local);
-    };
-  }
-  Summary summary = internal::Drive<State>(problem, state, global, observer, ToString(options.method),
-                                           refine_periodically);
+  // Periodic refinement within what the global stage may still spend.
+  auto refine_periodically = [&](State& s, Problem& p) {
+    if (s.generation() == 0 || s.generation() % options.refine_every != 0) return;
+    NloptOptions local = options.nlopt;
+    if (global.max_evaluations > 0) {
+      const std::uint64_t used = s.evaluations();
+      if (used >= global.max_evaluations) return;
+      local.max_evaluations = static_cast<int>(
+          std::min<std::uint64_t>(static_cast<std::uint64_t>(local.max_evaluations), global.max_evaluations - used));
+    }
+    RefineAndInject(p, s, local);
+  };
+  internal::DriveHooks<State> hooks;
+  hooks.agree = extra.agree;
+  hooks.after_tell = [&](State& s, Problem& p) {
+    if (nlopt && options.refine_every > 0) refine_periodically(s, p);
+    if (extra.after_tell) extra.after_tell(s, p);  // e.g. migration, after this island's own refinement
+  };
+  Summary summary = internal::Drive<State>(problem, state, global, observer, ToString(options.method), hooks);
   if (!nlopt || !options.refine_at_end || summary.termination == Termination::kFailure ||
       summary.termination == Termination::kUserStop || !state.started()) {
     return summary;
@@ -113,6 +117,19 @@ Summary Optimize(Problem& problem, PsoState& state, const MemeticOptions& option
   }
   return Memetic(problem, state, options, observer);
 }
+
+namespace internal {
+// Like Optimize(problem, state, ...) without the method check (the island
+// driver checked it): the memetic schedule plus the caller's hooks.
+Summary OptimizeWithHooks(Problem& problem, GaState& state, const MemeticOptions& options, const Observer& observer,
+                          const DriveHooks<GaState>& hooks) {
+  return Memetic(problem, state, options, observer, hooks);
+}
+Summary OptimizeWithHooks(Problem& problem, PsoState& state, const MemeticOptions& options, const Observer& observer,
+                          const DriveHooks<PsoState>& hooks) {
+  return Memetic(problem, state, options, observer, hooks);
+}
+}  // namespace internal
 
 Summary RefineIncumbent(Problem& problem, GaState& state, const NloptOptions& options) {
   return RefineAndInject(problem, state, options);

@@ -246,14 +246,15 @@ GenerationRecord PsoState::Tell(const std::vector<double>& fitness, double elaps
   return r;
 }
 
-void PsoState::Inject(const Genome& x, double f, std::uint64_t evaluations) {
+bool PsoState::Inject(const Genome& x, double f, std::uint64_t evaluations) {
   if (!bounds_.Contains(x)) throw std::invalid_argument("PsoState::Inject: genome outside the bounds or wrong length");
   if (!started()) throw std::logic_error("PsoState::Inject before the initial swarm was told");
   if (!std::isfinite(f)) f = kInf;
   has_pending_ = false;
   evaluations_ += evaluations;
   const std::size_t worst = internal::Rank(pf_).back();
-  if (f < pf_[worst]) {
+  const bool replaced = f < pf_[worst];
+  if (replaced) {
     p_[worst] = x;
     pf_[worst] = f;
     x_[worst] = x;
@@ -268,6 +269,7 @@ void PsoState::Inject(const Genome& x, double f, std::uint64_t evaluations) {
   r.best_f = best_f_;
   r.evaluations = evaluations_;
   internal::PopulationStats(x_, f_, bounds_, r);
+  return replaced;
 }
 
 std::vector<std::pair<Genome, double>> PsoState::Best(int k) const {

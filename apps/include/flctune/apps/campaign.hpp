@@ -30,8 +30,27 @@
 //      mf_<variable>.svg, constants.svg, trajectory_<k>.svg), report.md,
 //      summary.json.
 //
+// Islands (TuneOptions::parallelism = kIslands, N ranks): every rank runs
+// step 2 on its island (opt::RunIsland); the observer step is collective:
+//   every validate_every generations each island validates its own incumbent
+//   (all at once), and the best on validation over all islands is kept
+//   (ties: lower island); log.csv holds the archipelago's statistics
+//   (evaluations summed, best = min, mean of the island means, pooled std,
+//   validation = best of the islands' values), islands.csv each island's,
+//   migrations.csv every migration (generation, island, sources, received,
+//   accepted, best_received); each rank writes its island's checkpoint, all
+//   wait (barrier), then rank 0 writes checkpoint.json, which names the
+//   generation every island file of it has: a kill at any point resumes.
+// Step 3 validates every island's final incumbent; step 4 runs on rank 0.
+// With N = 1 the files are those of the single-process run (plus the csv of
+// islands and migrations).
+//
+// Master–worker (kMasterWorker): rank 0 runs exactly the single-process
+// campaign, its training batches evaluated over all ranks; validation and
+// the test comparison run on rank 0.
+//
 // Determinism: best_genome.json, best.* and comparison.json are functions of
-// the campaign alone: identical for any thread count, and a run interrupted
+// the campaign alone (and of N for islands): identical for any thread count, and a run interrupted
 // (SIGINT or SIGKILL) at any point and resumed gives the same bytes as an
 // uninterrupted run. log.csv's elapsed_s and summary.json's timings are wall
 // clock and differ. A wall-time budget is the one non-replayable stop.
@@ -40,6 +59,7 @@
 #include <atomic>
 #include <cstdint>
 #include <functional>
+#include <stdexcept>
 #include <string>
 #include <vector>
 
@@ -47,6 +67,7 @@
 #include "flctune/apps/compare.hpp"
 #include "flctune/apps/objective.hpp"
 #include "flctune/apps/report.hpp"
+#include "flctune/optimizers/communicator.hpp"
 #include "flctune/optimizers/types.hpp"
 
 namespace flctune::apps {
@@ -62,6 +83,21 @@ struct TuneProgress {
   double eta_s = 0.0;              // remaining generations at this session's pace (NaN before one)
 };
 
+// How the ranks of an MPI job share one campaign.
+enum class Parallelism {
+  // One process (TuneOptions::comm is ignored).
+  kSingle,
+  // One island per rank (opt::RunIsland, the [islands] table): island r's
+  // state is checkpointed by rank r in DIR/islands/island-<r>-<g % 2>.json,
+  // rank 0 writes everything else. A run resumes with the same rank count only.
+  kIslands,
+  // Rank 0 runs the single-process algorithm; every training batch is
+  // evaluated over all ranks (opt::DistributedProblem). Same results, same
+  // files as kSingle: such a run may be resumed by either mode.
+  kMasterWorker,
+};
+const char* ToString(Parallelism p);  // "single", "islands", "master-worker"
+
 struct TuneOptions {
   std::string out_dir;   // the run directory
   bool resume = false;   // continue DIR's checkpoint
@@ -72,6 +108,10 @@ struct TuneOptions {
   std::function<void(const TuneProgress&)> progress;
   // Called with a status line ("comparing on the test set...") for long steps; may be empty.
   std::function<void(const std::string&)> status;
+  Parallelism parallelism = Parallelism::kSingle;
+  // The ranks (every rank calls RunCampaign with the same config and
+  // options); required unless kSingle. Must outlive the call.
+  opt::Communicator* comm = nullptr;
 };
 
 enum class TuneStatus { kFinished, kInterrupted };
@@ -87,8 +127,22 @@ struct TuneResult {
   int generations = 0;                // last completed generation
   std::uint64_t evaluations = 0;      // training evaluations (optimizer count)
   Comparison comparison;              // template vs tuned on the test set (kFinished)
-  ObjectiveStats stats;               // this session
+  ObjectiveStats stats;               // this session (this rank's evaluations)
   double total_s = 0.0;               // this session, wall clock
+  // False on ranks other than 0 of an MPI run: they wrote no outputs and
+  // hold only status, generations and evaluations (of their island).
+  bool writer = true;
+  int islands = 1;                    // islands of the run (kIslands), else 1
+  std::uint64_t migrations = 0;       // genomes that migrated and were accepted, all islands (kIslands)
+};
+
+// Thrown on EVERY rank of an MPI run when one rank cannot start it (its run
+// directory exists, a checkpoint file is missing, ...): all ranks leave
+// together, so the caller may end normally instead of aborting the job.
+// what() is the message on the rank that failed and "" on the others (print
+// it when not empty).
+struct StartError : std::runtime_error {
+  using std::runtime_error::runtime_error;
 };
 
 // See the header comment. Throws std::runtime_error for run-directory

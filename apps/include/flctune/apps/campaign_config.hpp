@@ -20,6 +20,8 @@
 //                 refine_at_end, seed_with_template, [optimizer.ga], [optimizer.pso], [optimizer.nlopt]
 //   [budget]      generations, evaluations, wall_time_s, stagnation_generations, stagnation_tolerance
 //   [report]      trajectories = 3
+//   [islands]     migration_interval, migrants, topology = "ring" | "fully_connected"
+//                 (used by `mpirun -np N flctune tune ... --islands`, islands.hpp)
 //
 // Two steps, both before a run writes anything:
 //   LoadCampaign    TOML syntax, unknown keys (a typo gets "did you mean
@@ -44,6 +46,7 @@
 
 #include "flctune/core/codec.hpp"
 #include "flctune/core/engine.hpp"
+#include "flctune/optimizers/islands.hpp"
 #include "flctune/optimizers/memetic.hpp"
 #include "flctune/sim/robot.hpp"
 #include "flctune/sim/scenario.hpp"
@@ -135,6 +138,10 @@ struct CampaignConfig {
   bool seed_with_template = true;  // the template's genome is one individual of the initial population
 
   int report_trajectories = 3;     // test scenarios drawn in report.md; [0, 20]
+
+  // Migration of the island model (`tune --islands`, one island per MPI
+  // rank); unused by a single-process or master–worker run.
+  opt::IslandOptions islands;
 };
 
 // Command-line overrides applied on top of the file: "key.path=value" with a

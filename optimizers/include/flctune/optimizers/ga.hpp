@@ -105,10 +105,10 @@ class GaState {
   GenerationRecord Tell(const std::vector<double>& fitness, double elapsed_s = 0.0);
 
   // Replace the worst individual by (x, f) if f is better than it (memetic
-  // refinement, island migration). `evaluations` spent to find x are added to
-  // the counters. Throws std::invalid_argument when x is outside the box.
-  // Invalidates a pending Ask().
-  void Inject(const Genome& x, double f, std::uint64_t evaluations = 0);
+  // refinement, island migration); returns whether it did. `evaluations`
+  // spent to find x are added to the counters. Throws std::invalid_argument
+  // when x is outside the box. Invalidates a pending Ask().
+  bool Inject(const Genome& x, double f, std::uint64_t evaluations = 0);
   // The k best (genome, fitness) of the population, best first (emigrants).
   std::vector<std::pair<Genome, double>> Best(int k) const;
 

@@ -92,8 +92,9 @@ class PsoState {
   GenerationRecord Tell(const std::vector<double>& fitness, double elapsed_s = 0.0);
 
   // Replaces the worst personal best (and that particle's position, velocity
-  // zeroed) by (x, f) if better. Throws std::invalid_argument when x is outside the box.
-  void Inject(const Genome& x, double f, std::uint64_t evaluations = 0);
+  // zeroed) by (x, f) if better; returns whether it did. Throws
+  // std::invalid_argument when x is outside the box.
+  bool Inject(const Genome& x, double f, std::uint64_t evaluations = 0);
   std::vector<std::pair<Genome, double>> Best(int k) const;  // best personal bests first
 
   int generation() const { return generation_; }

@@ -1,0 +1,158 @@
+// Private parts of the campaign (campaign.hpp) shared by the single-process
+// and master–worker run (campaign.cpp) and the island run (campaign_islands.cpp).
+#pragma once
+
+#include <chrono>
+#include <cstdint>
+#include <filesystem>
+#include <limits>
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "flctune/apps/campaign.hpp"
+#include "flctune/optimizers/ga.hpp"
+#include "flctune/optimizers/pso.hpp"
+
+namespace flctune::apps::internal {
+
+namespace fs = std::filesystem;
+
+inline constexpr const char* kCheckpointFormat = "flctune-campaign-checkpoint";
+inline constexpr const char* kIslandCheckpointFormat = "flctune-island-checkpoint";
+inline const double kNaN = std::numeric_limits<double>::quiet_NaN();
+
+inline double Since(std::chrono::steady_clock::time_point t0) {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+}
+
+inline bool IsGa(opt::Method m) { return m == opt::Method::kGa || m == opt::Method::kGaNlopt; }
+
+// One island's statistics after one generation (islands.csv).
+struct IslandRow {
+  int generation = 0;
+  int island = 0;
+  std::uint64_t evaluations = 0;
+  double best = 0.0, mean = 0.0, std = 0.0, diversity = 0.0;
+};
+// One island's side of one migration (migrations.csv).
+struct MigrationRow {
+  int generation = 0;
+  int island = 0;
+  std::vector<int> sources;
+  int received = 0, accepted = 0;
+  double best_received = 0.0;
+};
+
+// The validation cache of one population: the last genome validated and its
+// cost (an unchanged incumbent is not re-run).
+struct ValidationCache {
+  std::vector<double> genome;
+  double cost = kNaN;
+};
+
+// The campaign's own state next to the optimizer's: what a resume needs to
+// continue to the same result. In an island run every rank holds the same
+// copy (it is built from gathered values only); rank 0 writes it.
+struct Bookkeeping {
+  double template_validation = kNaN;
+  std::vector<double> best_genome;  // validation-best so far
+  double best_validation = std::numeric_limits<double>::infinity();
+  double best_training = kNaN;
+  int best_generation = -1;
+  ValidationCache cache;            // single population (islands keep theirs in the island file)
+  std::vector<LogRow> log;
+  std::vector<IslandRow> island_log;    // island runs only
+  std::vector<MigrationRow> migrations; // island runs only
+  bool finished = false;
+
+  // A validated genome: kept when strictly better than the best so far (so
+  // ties keep the earlier one).
+  void Consider(const std::vector<double>& genome, double cost, double training, int generation);
+
+  nlohmann::json ToJson() const;
+  static Bookkeeping FromJson(const nlohmann::json& j);
+};
+
+// The objective of a campaign (training set, seed, threads of the config).
+NavigationObjective MakeObjective(const CampaignConfig& c, const CampaignInputs& in);
+
+// Validation cost of `genome` on the validation set with the fixed
+// validation noise, through `cache`.
+double Validate(const NavigationObjective& objective, const CampaignInputs& in, std::uint64_t validation_seed,
+                const std::vector<double>& genome, ValidationCache& cache);
+
+// Writes DIR/name atomically.
+void Write(const fs::path& dir, const std::string& name, const std::string& text);
+
+// Step 0 of campaign.hpp: a fresh run directory (with campaign.toml) or the
+// checkpoint of a run to resume (`*checkpoint`, else null). Throws
+// std::runtime_error naming the path and what to do.
+fs::path PrepareRunDirectory(const CampaignConfig& config, const TuneOptions& options, nlohmann::json* checkpoint);
+
+// The `parallel` object of a checkpoint ({"mode", "islands"}); a checkpoint
+// without one is a single-population run (single or master–worker).
+nlohmann::json ParallelJson(Parallelism p, int islands);
+// Throws std::runtime_error when `checkpoint` was written by a run that
+// `parallelism` with `islands` ranks cannot continue (says how to resume it).
+void CheckResumable(const nlohmann::json& checkpoint, const fs::path& path, Parallelism parallelism, int islands,
+                    const std::string& campaign_file);
+
+// Step 4: fills result's generations..best_generation from `book`, then
+// writes best.*, best_genome.json, comparison.*, plots, report.md and
+// summary.json (`parallel` goes into summary.json as is).
+void WriteOutputs(const CampaignConfig& c, const CampaignInputs& in, const NavigationObjective& objective,
+                  const fs::path& dir, const TuneOptions& options, const Bookkeeping& book, double training_best,
+                  std::uint64_t session_start_evals, const nlohmann::json& parallel,
+                  std::chrono::steady_clock::time_point t0, TuneResult& result);
+
+template <class State>
+State StartState(const opt::MemeticOptions& m, const opt::Bounds& bounds, const opt::Batch& initial);
+template <>
+inline opt::GaState StartState<opt::GaState>(const opt::MemeticOptions& m, const opt::Bounds& b, const opt::Batch& initial) {
+  return opt::GaState::Start(b, m.ga, initial);
+}
+template <>
+inline opt::PsoState StartState<opt::PsoState>(const opt::MemeticOptions& m, const opt::Bounds& b,
+                                               const opt::Batch& initial) {
+  return opt::PsoState::Start(b, m.pso, initial);
+}
+
+template <class State>
+State StateFromJson(const nlohmann::json& j);
+template <>
+inline opt::GaState StateFromJson<opt::GaState>(const nlohmann::json& j) {
+  return opt::GaState::FromJson(j);
+}
+template <>
+inline opt::PsoState StateFromJson<opt::PsoState>(const nlohmann::json& j) {
+  return opt::PsoState::FromJson(j);
+}
+
+// Runs `body` where `run_here` holds and tells every rank whether it threw,
+// so that all ranks leave together (nobody waits in a collective for a rank
+// that gave up): every rank then throws StartError, with the message on the
+// lowest rank that failed and "" on the others (one message, not N copies).
+template <class F>
+void Agreed(opt::Communicator& comm, bool run_here, F&& body) {
+  std::string error;
+  bool failed = false;
+  if (run_here) {
+    try {
+      body();
+    } catch (const std::exception& e) {
+      failed = true;
+      error = e.what();
+    }
+  }
+  const std::vector<double> all = comm.AllGather({failed ? 1.0 : 0.0});
+  for (int r = 0; r < comm.size(); ++r) {
+    if (all[static_cast<std::size_t>(r)] != 0.0) throw StartError(r == comm.rank() ? error : std::string());
+  }
+}
+
+// The island run (campaign_islands.cpp).
+TuneResult RunIslands(const CampaignConfig& c, const CampaignInputs& in, const TuneOptions& options);
+
+}  // namespace flctune::apps::internal
