@@ -380,12 +380,18 @@ namespace {
 
 using namespace internal;
 
+// What a master–worker run adds to the single-process run on rank 0.
+struct Distribution {
+  std::function<void()> search_done;        // called once no training batch follows (release the workers)
+  std::function<nlohmann::json()> describe; // summary.json's "parallel" object
+};
+
 // The single-process run; with kMasterWorker, rank 0's part of it (its
 // training batches are evaluated over all ranks).
 template <class State>
 TuneResult RunSingle(const CampaignConfig& c, const CampaignInputs& in, const TuneOptions& options, const fs::path& dir,
                      const nlohmann::json& checkpoint, opt::Problem& problem, const NavigationObjective& objective,
-                     const std::function<void()>& search_done = {}) {
+                     const Distribution& distribution = {}) {
   const auto t0 = std::chrono::steady_clock::now();
   TuneResult result;
   result.run_dir = dir.string();
@@ -459,7 +465,7 @@ TuneResult RunSingle(const CampaignConfig& c, const CampaignInputs& in, const Tu
   };
 
   if (!book.finished) result.summary = opt::Optimize(problem, state, c.optimizer, observer);
-  if (search_done) search_done();  // no training evaluation follows
+  if (distribution.search_done) distribution.search_done();  // no training evaluation follows
   if (!book.finished) {
     if (result.summary.termination == opt::Termination::kUserStop) {
       result.status = TuneStatus::kInterrupted;
@@ -488,7 +494,7 @@ TuneResult RunSingle(const CampaignConfig& c, const CampaignInputs& in, const Tu
   result.generations = state.generation();
   result.evaluations = state.evaluations();
   WriteOutputs(c, in, objective, dir, options, book, state.started() ? state.best_f() : kNaN, session_start_evals,
-               ParallelJson(options.parallelism, 1), t0, result);
+               distribution.describe ? distribution.describe() : ParallelJson(options.parallelism, 1), t0, result);
   return result;
 }
 
@@ -510,7 +516,7 @@ TuneResult RunSinglePopulation(const CampaignConfig& config, const CampaignInput
     }
     return RunSingle<opt::PsoState>(config, inputs, options, dir, checkpoint, local, objective);
   }
-  opt::Communicator& comm = *options.comm;
+  opt::TimedCommunicator comm(*options.comm);
   Agreed(comm, comm.rank() == 0, prepare);
   if (comm.rank() != 0) {
     opt::ServeEvaluations(local, comm);
@@ -523,11 +529,26 @@ TuneResult RunSinglePopulation(const CampaignConfig& config, const CampaignInput
   // The workers are released as soon as no training batch is left (the
   // outputs and the test comparison run on rank 0). An exception before
   // that ends the job in the caller (Abort), or the workers would wait.
-  const std::function<void()> release = [&comm] { opt::ReleaseWorkers(comm); };
+  Distribution d;
+  double search_s = 0.0;
+  const auto t0 = std::chrono::steady_clock::now();
+  d.search_done = [&] {
+    opt::ReleaseWorkers(comm);
+    search_s = Since(t0);
+  };
+  d.describe = [&] {
+    nlohmann::json j = ParallelJson(Parallelism::kMasterWorker, 1);
+    j["ranks"] = comm.size();
+    j["search_s"] = search_s;
+    j["rank0_in_collectives_s"] = comm.seconds();
+    j["collective_calls"] = comm.calls();
+    j["doubles_broadcast"] = comm.doubles_sent();
+    return j;
+  };
   if (IsGa(config.optimizer.method)) {
-    return RunSingle<opt::GaState>(config, inputs, options, dir, checkpoint, problem, objective, release);
+    return RunSingle<opt::GaState>(config, inputs, options, dir, checkpoint, problem, objective, d);
   }
-  return RunSingle<opt::PsoState>(config, inputs, options, dir, checkpoint, problem, objective, release);
+  return RunSingle<opt::PsoState>(config, inputs, options, dir, checkpoint, problem, objective, d);
 }
 
 }  // namespace

@@ -47,7 +47,7 @@ std::string MigrationsCsv(const std::vector<MigrationRow>& rows) {
 template <class State>
 TuneResult Run(const CampaignConfig& c, const CampaignInputs& in, const TuneOptions& options) {
   const auto t0 = std::chrono::steady_clock::now();
-  opt::Communicator& comm = *options.comm;
+  opt::TimedCommunicator comm(*options.comm);
   const int island = comm.rank();
   const int islands = comm.size();
   const std::string fingerprint = WriteResolvedCampaign(c, false);
@@ -214,8 +214,11 @@ TuneResult Run(const CampaignConfig& c, const CampaignInputs& in, const TuneOpti
   result.run_dir = dir.string();
   result.writer = island == 0;
   result.islands = islands;
+  const auto search_t0 = std::chrono::steady_clock::now();
+  double search_s = 0.0;
   if (!book.finished) {
     result.summary = opt::RunIsland(problem, *state, method, c.islands, comm, observer);
+    search_s = Since(search_t0);
     if (result.summary.termination == opt::Termination::kFailure) {
       throw std::runtime_error("optimizer failed: " + result.summary.message);
     }
@@ -258,6 +261,12 @@ TuneResult Run(const CampaignConfig& c, const CampaignInputs& in, const TuneOpti
   parallel["migrations"] = book.migrations.size();
   parallel["accepted_migrants"] = result.migrations;
   parallel["champion_island"] = champion.island;
+  // Time rank 0 spent inside collectives during the search and since (sending,
+  // receiving and waiting for the slowest island), and what it sent.
+  parallel["search_s"] = search_s;
+  parallel["rank0_in_collectives_s"] = comm.seconds();
+  parallel["collective_calls"] = comm.calls();
+  parallel["doubles_sent"] = comm.doubles_sent();
   WriteOutputs(c, in, objective, dir, options, book, champion.f, archipelago_start_evals, parallel, t0, result);
   return result;
 }

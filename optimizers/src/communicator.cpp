@@ -1,5 +1,6 @@
 #include "flctune/optimizers/communicator.hpp"
 
+#include <chrono>
 #include <cstdlib>
 #include <stdexcept>
 
@@ -12,6 +13,42 @@
 namespace flctune::opt {
 
 void SingleProcess::Abort(int code) { std::exit(code); }
+
+template <class F>
+auto TimedCommunicator::Time(std::size_t payload, F&& f) {
+  const auto t0 = std::chrono::steady_clock::now();
+  struct Account {  // also on the way out of an exception
+    TimedCommunicator& self;
+    std::chrono::steady_clock::time_point t0;
+    ~Account() { self.seconds_ += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count(); }
+  } account{*this, t0};
+  ++calls_;
+  sent_ += payload;
+  return f();
+}
+
+std::vector<double> TimedCommunicator::AllGather(const std::vector<double>& mine) {
+  return Time(mine.size(), [&] { return inner_.AllGather(mine); });
+}
+std::vector<double> TimedCommunicator::ShiftRing(const std::vector<double>& to_next) {
+  return Time(to_next.size(), [&] { return inner_.ShiftRing(to_next); });
+}
+void TimedCommunicator::Broadcast(std::vector<double>& data, int root) {
+  Time(rank() == root ? data.size() : 0, [&] { inner_.Broadcast(data, root); });
+}
+std::vector<std::vector<double>> TimedCommunicator::Gather(const std::vector<double>& mine, int root) {
+  return Time(mine.size(), [&] { return inner_.Gather(mine, root); });
+}
+bool TimedCommunicator::AnyOf(bool mine) {
+  return Time(1, [&] { return inner_.AnyOf(mine); });
+}
+void TimedCommunicator::Abort(int code) {
+  inner_.Abort(code);
+  std::abort();  // not reached: Abort does not return
+}
+void TimedCommunicator::Barrier() {
+  Time(0, [&] { inner_.Barrier(); });
+}
 
 bool BuiltWithMpi() { return FLCTUNE_HAVE_MPI != 0; }
 

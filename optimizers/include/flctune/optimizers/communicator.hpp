@@ -68,6 +68,35 @@ class SingleProcess final : public Communicator {
   [[noreturn]] void Abort(int code) override;
 };
 
+// Wraps another communicator and measures the wall time spent in its calls
+// (sending, receiving, and waiting for the slowest rank: a collective
+// returns only when every rank has arrived), for the scaling report.
+class TimedCommunicator final : public Communicator {
+ public:
+  explicit TimedCommunicator(Communicator& inner) : inner_(inner) {}
+  int rank() const override { return inner_.rank(); }
+  int size() const override { return inner_.size(); }
+  std::vector<double> AllGather(const std::vector<double>& mine) override;
+  std::vector<double> ShiftRing(const std::vector<double>& to_next) override;
+  void Broadcast(std::vector<double>& data, int root) override;
+  std::vector<std::vector<double>> Gather(const std::vector<double>& mine, int root) override;
+  bool AnyOf(bool mine) override;
+  void Barrier() override;
+  [[noreturn]] void Abort(int code) override;
+
+  double seconds() const { return seconds_; }             // total wall time inside calls
+  unsigned long long calls() const { return calls_; }     // collective calls made
+  unsigned long long doubles_sent() const { return sent_; }  // payload this rank contributed
+
+ private:
+  template <class F>
+  auto Time(std::size_t payload, F&& f);
+  Communicator& inner_;
+  double seconds_ = 0.0;
+  unsigned long long calls_ = 0;
+  unsigned long long sent_ = 0;
+};
+
 // True when this build has MPI (FLCTUNE_WITH_MPI found Open MPI).
 bool BuiltWithMpi();
 
