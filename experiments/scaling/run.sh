@@ -26,6 +26,8 @@ common=(--set "budget.generations=$generations" --set optimizer.method=ga --set 
 rate() {
   awk -F, 'NR == 2 { e0 = $2; t0 = $7 } NR > 2 { e = $2; t = $7 } END { printf "%.3f", (e - e0) / (t - t0) }' "$1/log.csv"
 }
+# a number field of summary.json's "parallel" object (0 when absent)
+field() { awk -v k="\"$2\":" '$1 == k { gsub(",", "", $2); print $2; found = 1 } END { if (!found) print 0 }' "$1/summary.json"; }
 median() { sort -g | awk '{ v[NR] = $1 } END { print (NR % 2) ? v[(NR + 1) / 2] : (v[NR / 2] + v[NR / 2 + 1]) / 2 }'; }
 
 declare -A runs=(
@@ -37,19 +39,22 @@ declare -A runs=(
   [mw2]="${mpirun[*]} -np 2 $flctune tune $campaign --master-worker"
 )
 order=(threads1 threads2 islands1 islands2 mw1 mw2)
-declare -A rates
+declare -A rates shares
 for ((k = 0; k < repeats; ++k)); do
   for name in "${order[@]}"; do
     dir="$work/$name-$k"
     ${runs[$name]} --out "$dir" "${common[@]}" > "$dir.log" 2>&1
     rates[$name]+="$(rate "$dir") "
+    # share of rank 0's search time spent inside collectives (incl. waiting for the slowest rank)
+    shares[$name]+="$(awk -v a="$(field "$dir" rank0_in_collectives_s)" -v b="$(field "$dir" search_s)" \
+                       'BEGIN { printf "%.4f", (b > 0 ? a / b : 0) }') "
     echo "round $k $name: $(rate "$dir") evaluations/s" >&2
   done
 done
-echo "| run | evaluations/s (rounds) | median |"
-echo "|---|---|---|"
+echo "| run | evaluations/s (rounds) | median | rank 0 in collectives / search (median) |"
+echo "|---|---|---|---|"
 for name in "${order[@]}"; do
-  echo "| $name | ${rates[$name]}| $(echo ${rates[$name]} | tr ' ' '\n' | median) |"
+  echo "| $name | ${rates[$name]}| $(echo ${rates[$name]} | tr ' ' '\n' | median) | $(echo ${shares[$name]} | tr ' ' '\n' | median) |"
 done
 for pair in "islands2 islands1" "mw2 mw1" "threads2 threads1"; do
   set -- $pair

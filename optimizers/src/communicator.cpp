@@ -53,8 +53,10 @@ void TimedCommunicator::Barrier() {
 bool BuiltWithMpi() { return FLCTUNE_HAVE_MPI != 0; }
 
 bool LaunchedWithSeveralRanks() {
-  // Open MPI's mpirun, MPICH/Slurm PMI, PMIx launchers (srun --mpi=pmix).
-  for (const char* name : {"OMPI_COMM_WORLD_SIZE", "PMI_SIZE", "PMIX_SIZE", "MPI_LOCALNRANKS"}) {
+  // Open MPI's mpirun, MPICH's hydra and srun --mpi=pmi2 (PMI_SIZE), and
+  // any srun job step (SLURM_STEP_NUM_TASKS; not SLURM_NTASKS, which a
+  // batch script's own single process sees too).
+  for (const char* name : {"OMPI_COMM_WORLD_SIZE", "PMI_SIZE", "SLURM_STEP_NUM_TASKS"}) {
     if (const char* v = std::getenv(name)) {
       if (std::atoi(v) > 1) return true;
     }

@@ -101,8 +101,8 @@ class TimedCommunicator final : public Communicator {
 bool BuiltWithMpi();
 
 // True when the environment says this process was started by an MPI launcher
-// with more than one rank (mpirun/mpiexec of Open MPI, or Slurm's srun with
-// PMI): OMPI_COMM_WORLD_SIZE, PMI_SIZE or PMIX_SIZE... > 1. Lets a program
+// with more than one rank: OMPI_COMM_WORLD_SIZE (Open MPI's mpirun), PMI_SIZE
+// (MPICH, srun --mpi=pmi2) or SLURM_STEP_NUM_TASKS (srun) > 1. Lets a program
 // refuse to run N copies of a single-process job into one directory.
 bool LaunchedWithSeveralRanks();
 
