@@ -129,6 +129,22 @@ double Validate(const NavigationObjective& objective, const CampaignInputs& in, 
   return cache.cost;
 }
 
+TuneProgress MakeProgress(const CampaignConfig& c, int generation, double best, double validation_best,
+                          std::uint64_t evaluations, std::uint64_t session_start_evals, int session_generations,
+                          std::chrono::steady_clock::time_point t0) {
+  TuneProgress p;
+  p.generation = generation;
+  p.max_generations = c.optimizer.stopping.max_generations;
+  p.best = best;
+  p.validation_best = validation_best;
+  p.evaluations = evaluations;
+  p.elapsed_s = Since(t0);
+  p.evaluations_per_s = p.elapsed_s > 0 ? static_cast<double>(evaluations - session_start_evals) / p.elapsed_s : 0.0;
+  p.eta_s = session_generations > 0 ? p.elapsed_s / session_generations * std::max(0, p.max_generations - generation)
+                                    : kNaN;
+  return p;
+}
+
 void Write(const fs::path& dir, const std::string& name, const std::string& text) {
   WriteFileAtomic((dir / name).string(), text);
 }
@@ -252,10 +268,7 @@ void WriteOutputs(const CampaignConfig& c, const CampaignInputs& in, const Navig
                   const fs::path& dir, const TuneOptions& options, const Bookkeeping& book, double training_best,
                   std::uint64_t session_start_evals, const nlohmann::json& parallel,
                   std::chrono::steady_clock::time_point t0, TuneResult& result) {
-  result.best_genome = book.best_genome;
-  result.best_validation_cost = book.best_validation;
-  result.template_validation_cost = book.template_validation;
-  result.best_generation = book.best_generation;
+  book.Report(result);
   if (options.status) options.status("writing the tuned rule set");
   const core::Engine tuned = in.codec.Decode(book.best_genome);
   core::Engine tuned_named = tuned;
@@ -448,18 +461,8 @@ TuneResult RunSingle(const CampaignConfig& c, const CampaignInputs& in, const Tu
     write_checkpoint(state);
     ++session_generations;
     if (options.progress) {
-      TuneProgress p;
-      p.generation = rec.generation;
-      p.max_generations = c.optimizer.stopping.max_generations;
-      p.best = rec.best_f;
-      p.validation_best = book.best_validation;
-      p.evaluations = rec.evaluations;
-      p.elapsed_s = Since(t0);
-      p.evaluations_per_s = p.elapsed_s > 0 ? static_cast<double>(rec.evaluations - session_start_evals) / p.elapsed_s : 0;
-      p.eta_s = session_generations > 0
-                    ? p.elapsed_s / session_generations * std::max(0, p.max_generations - rec.generation)
-                    : kNaN;
-      options.progress(p);
+      options.progress(MakeProgress(c, rec.generation, rec.best_f, book.best_validation, rec.evaluations,
+                                    session_start_evals, session_generations, t0));
     }
     return stopping ? opt::Decision::kStop : opt::Decision::kContinue;
   };
@@ -471,10 +474,7 @@ TuneResult RunSingle(const CampaignConfig& c, const CampaignInputs& in, const Tu
       result.status = TuneStatus::kInterrupted;
       result.generations = state.generation();
       result.evaluations = state.evaluations();
-      result.best_genome = book.best_genome;
-      result.best_validation_cost = book.best_validation;
-      result.template_validation_cost = book.template_validation;
-      result.best_generation = book.best_generation;
+      book.Report(result);
       result.stats = objective.stats();
       result.total_s = Since(t0);
       return result;

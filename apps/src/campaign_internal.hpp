@@ -71,6 +71,14 @@ struct Bookkeeping {
   // ties keep the earlier one).
   void Consider(const std::vector<double>& genome, double cost, double training, int generation);
 
+  // Copies the reported genome and costs into a result.
+  void Report(TuneResult& result) const {
+    result.best_genome = best_genome;
+    result.best_validation_cost = best_validation;
+    result.template_validation_cost = template_validation;
+    result.best_generation = best_generation;
+  }
+
   nlohmann::json ToJson() const;
   static Bookkeeping FromJson(const nlohmann::json& j);
 };
@@ -82,6 +90,12 @@ NavigationObjective MakeObjective(const CampaignConfig& c, const CampaignInputs&
 // validation noise, through `cache`.
 double Validate(const NavigationObjective& objective, const CampaignInputs& in, std::uint64_t validation_seed,
                 const std::vector<double>& genome, ValidationCache& cache);
+
+// The progress line's numbers after `generation`: evaluations counted since
+// `session_start_evals`, the pace of this session's `session_generations`.
+TuneProgress MakeProgress(const CampaignConfig& c, int generation, double best, double validation_best,
+                          std::uint64_t evaluations, std::uint64_t session_start_evals, int session_generations,
+                          std::chrono::steady_clock::time_point t0);
 
 // Writes DIR/name atomically.
 void Write(const fs::path& dir, const std::string& name, const std::string& text);

@@ -194,17 +194,8 @@ TuneResult Run(const CampaignConfig& c, const CampaignInputs& in, const TuneOpti
     write_checkpoints();
     ++session_generations;
     if (options.progress && island == 0) {
-      TuneProgress p;
-      p.generation = rec.generation;
-      p.max_generations = c.optimizer.stopping.max_generations;
-      p.best = row.best;
-      p.validation_best = book.best_validation;
-      p.evaluations = row.evaluations;
-      p.elapsed_s = Since(t0);
-      p.evaluations_per_s =
-          p.elapsed_s > 0 ? static_cast<double>(row.evaluations - archipelago_start_evals) / p.elapsed_s : 0.0;
-      p.eta_s = p.elapsed_s / session_generations * std::max(0, p.max_generations - rec.generation);
-      options.progress(p);
+      options.progress(MakeProgress(c, rec.generation, row.best, book.best_validation, row.evaluations,
+                                    archipelago_start_evals, session_generations, t0));
     }
     const bool stop = options.stop && options.stop->load();
     return stop ? opt::Decision::kStop : opt::Decision::kContinue;
@@ -246,10 +237,7 @@ TuneResult Run(const CampaignConfig& c, const CampaignInputs& in, const TuneOpti
   result.generations = state->generation();
   result.evaluations = book.log.empty() ? 0 : book.log.back().evaluations;
   if (result.status == TuneStatus::kInterrupted || island != 0) {
-    result.best_genome = book.best_genome;
-    result.best_validation_cost = book.best_validation;
-    result.template_validation_cost = book.template_validation;
-    result.best_generation = book.best_generation;
+    book.Report(result);
     result.stats = objective.stats();
     result.total_s = Since(t0);
     return result;

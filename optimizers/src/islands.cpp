@@ -169,23 +169,13 @@ MemeticOptions ForIsland(const MemeticOptions& options, int island) {
 
 Summary RunIsland(Problem& problem, GaState& state, const MemeticOptions& options, const IslandOptions& islands,
                   Communicator& comm, const IslandObserver& observer) {
-  if (options.method != Method::kGa && options.method != Method::kGaNlopt) {
-    Summary s;
-    s.method = ToString(options.method);
-    s.message = "MemeticOptions::method = " + ToString(options.method) + " cannot continue a GaState";
-    return s;
-  }
+  if (auto wrong = internal::CheckMethodFor(state, options.method)) return *wrong;
   return Island(problem, state, options, islands, comm, observer);
 }
 
 Summary RunIsland(Problem& problem, PsoState& state, const MemeticOptions& options, const IslandOptions& islands,
                   Communicator& comm, const IslandObserver& observer) {
-  if (options.method != Method::kPso && options.method != Method::kPsoNlopt) {
-    Summary s;
-    s.method = ToString(options.method);
-    s.message = "MemeticOptions::method = " + ToString(options.method) + " cannot continue a PsoState";
-    return s;
-  }
+  if (auto wrong = internal::CheckMethodFor(state, options.method)) return *wrong;
   return Island(problem, state, options, islands, comm, observer);
 }
 

@@ -99,26 +99,32 @@ std::optional<std::string> Validate(const MemeticOptions& o) {
 }
 
 Summary Optimize(Problem& problem, GaState& state, const MemeticOptions& options, const Observer& observer) {
-  if (options.method != Method::kGa && options.method != Method::kGaNlopt) {
-    Summary s;
-    s.method = ToString(options.method);
-    s.message = "MemeticOptions::method = " + ToString(options.method) + " cannot continue a GaState";
-    return s;
-  }
+  if (auto wrong = internal::CheckMethodFor(state, options.method)) return *wrong;
   return Memetic(problem, state, options, observer);
 }
 
 Summary Optimize(Problem& problem, PsoState& state, const MemeticOptions& options, const Observer& observer) {
-  if (options.method != Method::kPso && options.method != Method::kPsoNlopt) {
-    Summary s;
-    s.method = ToString(options.method);
-    s.message = "MemeticOptions::method = " + ToString(options.method) + " cannot continue a PsoState";
-    return s;
-  }
+  if (auto wrong = internal::CheckMethodFor(state, options.method)) return *wrong;
   return Memetic(problem, state, options, observer);
 }
 
 namespace internal {
+namespace {
+std::optional<Summary> MethodMismatch(bool fits, Method method, const char* state) {
+  if (fits) return std::nullopt;
+  Summary s;
+  s.method = ToString(method);
+  s.message = "MemeticOptions::method = " + ToString(method) + " cannot continue a " + state;
+  return s;
+}
+}  // namespace
+std::optional<Summary> CheckMethodFor(const GaState&, Method m) {
+  return MethodMismatch(m == Method::kGa || m == Method::kGaNlopt, m, "GaState");
+}
+std::optional<Summary> CheckMethodFor(const PsoState&, Method m) {
+  return MethodMismatch(m == Method::kPso || m == Method::kPsoNlopt, m, "PsoState");
+}
+
 // Like Optimize(problem, state, ...) without the method check (the island
 // driver checked it): the memetic schedule plus the caller's hooks.
 Summary OptimizeWithHooks(Problem& problem, GaState& state, const MemeticOptions& options, const Observer& observer,

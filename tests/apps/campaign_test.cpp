@@ -20,6 +20,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "cli_run.hpp"
 #include "flctune/apps/campaign_config.hpp"
 #include "flctune/core/formats.hpp"
 #include "flctune/core/fll.hpp"
@@ -32,46 +33,15 @@ namespace {
 
 const std::string kTiny = std::string(FLCTUNE_FIXTURES_DIR) + "/apps/tiny.toml";
 
-fs::path TempRoot() {
-  static const fs::path root = [] {
-    fs::path p = fs::temp_directory_path() / ("flctune_campaign_test_" + std::to_string(::getpid()));
-    fs::remove_all(p);
-    fs::create_directories(p);
-    return p;
-  }();
-  return root;
-}
+using test::ExpectSameOutputs;
+using test::Slurp;
+using test::Wait;
 
-std::string Slurp(const fs::path& p) {
-  std::ifstream in(p, std::ios::binary);
-  std::ostringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
+fs::path TempRoot() { return test::TempRoot("flctune_campaign_test"); }
 
-// Starts the CLI with `args`; stdout/stderr to files next to the run.
-pid_t Spawn(const std::vector<std::string>& args, const fs::path& log) {
-  const pid_t pid = ::fork();
-  if (pid == 0) {
-    const std::string out = log.string() + ".out", err = log.string() + ".err";
-    if (!std::freopen(out.c_str(), "w", stdout) || !std::freopen(err.c_str(), "w", stderr)) _exit(127);
-    std::vector<char*> argv;
-    static std::string cli = FLCTUNE_CLI;
-    argv.push_back(cli.data());
-    std::vector<std::string> copy = args;
-    for (std::string& a : copy) argv.push_back(a.data());
-    argv.push_back(nullptr);
-    ::execv(cli.c_str(), argv.data());
-    _exit(127);
-  }
-  return pid;
-}
-
-int Wait(pid_t pid) {
-  int status = 0;
-  ::waitpid(pid, &status, 0);
-  if (WIFEXITED(status)) return WEXITSTATUS(status);
-  return 128 + (WIFSIGNALED(status) ? WTERMSIG(status) : 0);
+pid_t Spawn(std::vector<std::string> args, const fs::path& log) {
+  args.insert(args.begin(), FLCTUNE_CLI);
+  return test::Spawn(args, log);
 }
 
 int Tune(const fs::path& out, const std::vector<std::string>& extra) {
@@ -99,17 +69,6 @@ const fs::path& Reference() {
     return d;
   }();
   return dir;
-}
-
-const char* kDeterministicFiles[] = {"best_genome.json", "best.fll", "best.fis", "best.fcl", "best.json", "comparison.json",
-                                     "comparison.md"};
-
-void ExpectSameOutputs(const fs::path& a, const fs::path& b) {
-  for (const char* f : kDeterministicFiles) {
-    ASSERT_TRUE(fs::exists(a / f)) << a / f;
-    ASSERT_TRUE(fs::exists(b / f)) << b / f;
-    EXPECT_EQ(Slurp(a / f), Slurp(b / f)) << f << " differs between " << a << " and " << b;
-  }
 }
 
 }  // namespace

@@ -27,10 +27,12 @@
 
 #include <nlohmann/json.hpp>
 
+#include "cli_run.hpp"
 #include "flctune/config.hpp"
 #include "flctune/optimizers/checkpoint.hpp"
 
 namespace fs = std::filesystem;
+using namespace flctune;
 
 namespace {
 
@@ -39,22 +41,11 @@ const std::string kTiny = std::string(FLCTUNE_FIXTURES_DIR) + "/apps/tiny.toml";
 const std::vector<std::string> kBudget = {"--threads", "1", "--set", "budget.generations=24", "--set",
                                           "islands.migration_interval=3"};
 
-fs::path TempRoot() {
-  static const fs::path root = [] {
-    fs::path p = fs::temp_directory_path() / ("flctune_mpi_test_" + std::to_string(::getpid()));
-    fs::remove_all(p);
-    fs::create_directories(p);
-    return p;
-  }();
-  return root;
-}
+using test::ExpectSameOutputs;
+using test::Slurp;
+using test::Wait;
 
-std::string Slurp(const fs::path& p) {
-  std::ifstream in(p, std::ios::binary);
-  std::ostringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
+fs::path TempRoot() { return test::TempRoot("flctune_mpi_test"); }
 
 bool HaveMpirun() { return FLCTUNE_HAVE_MPI && std::system("command -v mpirun > /dev/null 2>&1") == 0; }
 
@@ -69,26 +60,7 @@ pid_t Spawn(int ranks, const std::vector<std::string>& args, const fs::path& log
   }
   argv.push_back(FLCTUNE_CLI);
   argv.insert(argv.end(), args.begin(), args.end());
-  const pid_t pid = ::fork();
-  if (pid == 0) {
-    ::setpgid(0, 0);
-    const std::string out = log.string() + ".out", err = log.string() + ".err";
-    if (!std::freopen(out.c_str(), "w", stdout) || !std::freopen(err.c_str(), "w", stderr)) _exit(127);
-    std::vector<char*> c;
-    for (std::string& a : argv) c.push_back(a.data());
-    c.push_back(nullptr);
-    ::execvp(c[0], c.data());
-    _exit(127);
-  }
-  ::setpgid(pid, pid);
-  return pid;
-}
-
-int Wait(pid_t pid) {
-  int status = 0;
-  ::waitpid(pid, &status, 0);
-  if (WIFEXITED(status)) return WEXITSTATUS(status);
-  return 128 + (WIFSIGNALED(status) ? WTERMSIG(status) : 0);
+  return test::Spawn(argv, log);
 }
 
 int Tune(int ranks, const fs::path& out, std::vector<std::string> extra) {
@@ -96,19 +68,6 @@ int Tune(int ranks, const fs::path& out, std::vector<std::string> extra) {
   args.insert(args.end(), kBudget.begin(), kBudget.end());
   args.insert(args.end(), extra.begin(), extra.end());
   return Wait(Spawn(ranks, args, out.string() + ".log"));
-}
-
-const char* kDeterministicFiles[] = {"best_genome.json", "best.fll", "best.fis", "best.fcl", "best.json", "comparison.json",
-                                     "comparison.md"};
-
-void ExpectSameOutputs(const fs::path& a, const fs::path& b, const std::vector<std::string>& more = {}) {
-  std::vector<std::string> files(std::begin(kDeterministicFiles), std::end(kDeterministicFiles));
-  files.insert(files.end(), more.begin(), more.end());
-  for (const std::string& f : files) {
-    ASSERT_TRUE(fs::exists(a / f)) << a / f;
-    ASSERT_TRUE(fs::exists(b / f)) << b / f;
-    EXPECT_EQ(Slurp(a / f), Slurp(b / f)) << f << " differs between " << a << " and " << b;
-  }
 }
 
 // The single-process reference run and the 2-island reference run.

@@ -1,0 +1,83 @@
+// Helpers of the end-to-end tests that run the flctune CLI as a child
+// process (campaign_test.cpp, mpi_campaign_test.cpp).
+#pragma once
+
+#include <gtest/gtest.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <string>
+#include <vector>
+
+namespace flctune::test {
+
+namespace fs = std::filesystem;
+
+// A fresh folder for this test process: <tmp>/<prefix>_<pid>.
+inline fs::path TempRoot(const std::string& prefix) {
+  static const fs::path root = [&] {
+    fs::path p = fs::temp_directory_path() / (prefix + "_" + std::to_string(::getpid()));
+    fs::remove_all(p);
+    fs::create_directories(p);
+    return p;
+  }();
+  return root;
+}
+
+inline std::string Slurp(const fs::path& p) {
+  std::ifstream in(p, std::ios::binary);
+  std::ostringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+// Starts argv[0] (looked up on PATH) with stdout/stderr in <log>.out and
+// <log>.err, in a process group of its own (kill(-pid, ...) reaches all of
+// it, e.g. mpirun and its ranks).
+inline pid_t Spawn(std::vector<std::string> argv, const fs::path& log) {
+  const pid_t pid = ::fork();
+  if (pid == 0) {
+    ::setpgid(0, 0);
+    const std::string out = log.string() + ".out", err = log.string() + ".err";
+    if (!std::freopen(out.c_str(), "w", stdout) || !std::freopen(err.c_str(), "w", stderr)) _exit(127);
+    std::vector<char*> c;
+    for (std::string& a : argv) c.push_back(a.data());
+    c.push_back(nullptr);
+    ::execvp(c[0], c.data());
+    _exit(127);
+  }
+  ::setpgid(pid, pid);
+  return pid;
+}
+
+// The exit code, or 128 + the signal that ended the child.
+inline int Wait(pid_t pid) {
+  int status = 0;
+  ::waitpid(pid, &status, 0);
+  if (WIFEXITED(status)) return WEXITSTATUS(status);
+  return 128 + (WIFSIGNALED(status) ? WTERMSIG(status) : 0);
+}
+
+// The outputs of a run directory that are functions of the campaign alone.
+inline const std::vector<std::string>& DeterministicFiles() {
+  static const std::vector<std::string> files = {"best_genome.json", "best.fll",        "best.fis",     "best.fcl",
+                                                 "best.json",        "comparison.json", "comparison.md"};
+  return files;
+}
+
+// Every deterministic file (and `more`) has the same bytes in a and b.
+inline void ExpectSameOutputs(const fs::path& a, const fs::path& b, const std::vector<std::string>& more = {}) {
+  std::vector<std::string> files = DeterministicFiles();
+  files.insert(files.end(), more.begin(), more.end());
+  for (const std::string& f : files) {
+    ASSERT_TRUE(fs::exists(a / f)) << a / f;
+    ASSERT_TRUE(fs::exists(b / f)) << b / f;
+    EXPECT_EQ(Slurp(a / f), Slurp(b / f)) << f << " differs between " << a << " and " << b;
+  }
+}
+
+}  // namespace flctune::test
