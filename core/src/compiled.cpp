@@ -86,6 +86,8 @@ inline bool IsFinite(double x) { return std::isfinite(x); }
 // interval can hold (a partition has 1-2; more only where several terms'
 // breakpoints lie within the 1e-6 tolerance of each other).
 constexpr int kMaxIntervalEntries = 16;
+// Entries per stored interval row: W rounded up to even (packed pairs).
+constexpr int IntervalRowWidth(int w) { return (w + 1) / 2 * 2; }
 
 // An interval entry's membership at a finite x, the one expression both
 // Compile's check and the run-time path use. Constant branch (h = 0, p = 0,
@@ -107,9 +109,14 @@ inline double IntervalValue(const Entry& e, double x) {
 template <typename Position>
 inline int BucketOf(const Position& pos, double x) {
   double t = (x - pos.origin) * pos.scale;
+#if defined(__SSE2__)
+  // maxsd/minsd: no branch (the compiler made one of the ternaries below).
+  t = _mm_cvtsd_f64(_mm_min_sd(_mm_max_sd(_mm_set_sd(t), _mm_setzero_pd()), _mm_set_sd(pos.last)));
+#else
   t = t > 0.0 ? t : 0.0;
   t = t < pos.last ? t : pos.last;
-  return static_cast<int>(t);  // (compiles to maxsd/minsd: no branch)
+#endif
+  return static_cast<int>(t);
 }
 
 }  // namespace
@@ -280,33 +287,33 @@ struct CompiledEngine::Impl {
   }
 
   template <int L, int K, int W>
-  static IntervalRunFn PickInterval(bool product) {
-    return product ? &RunIntervalGrid<L, K, W, true> : &RunIntervalGrid<L, K, W, false>;
+  static IntervalRunFn PickInterval(bool product, bool in_order) {
+    if (product) return in_order ? &RunIntervalGrid<L, K, W, true, true> : &RunIntervalGrid<L, K, W, true, false>;
+    return in_order ? &RunIntervalGrid<L, K, W, false, true> : &RunIntervalGrid<L, K, W, false, false>;
   }
   template <int L, int K>
-  static IntervalRunFn PickInterval(int w, bool product) {
+  static IntervalRunFn PickInterval(int w, bool product, bool in_order) {
     switch (w) {
-      case 1: return PickInterval<L, K, 1>(product);
-      case 2: return PickInterval<L, K, 2>(product);
-      case 3: return PickInterval<L, K, 3>(product);
-      default: return PickInterval<L, K, 4>(product);
+      case 1: return PickInterval<L, K, 1>(product, in_order);
+      case 2: return PickInterval<L, K, 2>(product, in_order);
+      default: return PickInterval<L, K, 4>(product, in_order);
     }
   }
   template <int L>
-  static IntervalRunFn PickInterval(int k, int w, bool product) {
+  static IntervalRunFn PickInterval(int k, int w, bool product, bool in_order) {
     switch (k) {
-      case 1: return PickInterval<L, 1>(w, product);
-      case 2: return PickInterval<L, 2>(w, product);
-      case 3: return PickInterval<L, 3>(w, product);
-      default: return PickInterval<L, 4>(w, product);
+      case 1: return PickInterval<L, 1>(w, product, in_order);
+      case 2: return PickInterval<L, 2>(w, product, in_order);
+      case 3: return PickInterval<L, 3>(w, product, in_order);
+      default: return PickInterval<L, 4>(w, product, in_order);
     }
   }
-  static IntervalRunFn PickInterval(int l, int k, int w, bool product) {
+  static IntervalRunFn PickInterval(int l, int k, int w, bool product, bool in_order) {
     switch (l) {
-      case 1: return PickInterval<1>(k, w, product);
-      case 2: return PickInterval<2>(k, w, product);
-      case 3: return PickInterval<3>(k, w, product);
-      default: return PickInterval<4>(k, w, product);
+      case 1: return PickInterval<1>(k, w, product, in_order);
+      case 2: return PickInterval<2>(k, w, product, in_order);
+      case 3: return PickInterval<3>(k, w, product, in_order);
+      default: return PickInterval<4>(k, w, product, in_order);
     }
   }
 
@@ -526,6 +533,8 @@ struct CompiledEngine::Impl {
     int width = 1;
     for (int d = 0; d < length; ++d) width = std::max(width, g.position[d].width);
     if (width > 4) return;
+    if (width == 3) width = 4;  // instantiated for W = 1, 2, 4 (three overlapping terms are rare)
+    const int row_width = (width + 1) / 2 * 2;  // IntervalRowWidth(W)
     g.tuples = 1;
     for (int d = 0; d < length; ++d) {
       CompiledEngine::IntervalPosition& pos = g.position[d];
@@ -539,7 +548,7 @@ struct CompiledEngine::Impl {
         }
         IntervalEntry pad;  // value 0: a zero proposition, tuple -> trash rule
         pad.offset = pad_offset;
-        entries.resize(static_cast<std::size_t>(width), pad);
+        entries.resize(static_cast<std::size_t>(row_width), pad);  // W, then to an even count (packed pairs)
         interval_begin.push_back(static_cast<int>(all_entries.size()));
         all_entries.insert(all_entries.end(), entries.begin(), entries.end());
       }
@@ -555,6 +564,11 @@ struct CompiledEngine::Impl {
           const int k = base + j;
           const bool exists = k < static_cast<int>(interval_begin.size()) && !all_overflow[static_cast<std::size_t>(old_begin + bk)];
           record.begin[j] = exists ? interval_begin[static_cast<std::size_t>(k)] : -1;
+          if (record.begin[j] >= 0) {  // (begin << 1) | whether an entry is a Trapezoid's clipped edge
+            const IntervalEntry* e = all_entries.data() + record.begin[j];
+            const bool clip = std::any_of(e, e + width, [](const IntervalEntry& q) { return q.clip != 0; });
+            record.begin[j] = record.begin[j] / row_width * 2 + (clip ? 1 : 0);  // the row
+          }
         }
         all_buckets.push_back(record);
       }
@@ -571,21 +585,45 @@ struct CompiledEngine::Impl {
       io.maximum = out.maximum;
       io.default_value = out.default_value;
     }
-    g.in_order = in_order;
-    g.run = PickInterval(length, conclusions, width, b.fast_kind == 2);
-    ce.interval_constants_.assign(constants, constants + rules * conclusions);
-    ce.interval_constants_.resize(static_cast<std::size_t>((rules + 1) * conclusions), 0.0);
+    g.track_previous = false;
+    for (int k = 0; k < conclusions; ++k) g.track_previous = g.track_previous || g.outputs[k].lock_previous;
+    g.run = PickInterval(length, conclusions, width, b.fast_kind == 2, in_order);
+    const int row = (conclusions + 1) / 2 * 2;  // TskSums<K>::kStride
+    ce.interval_constants_.assign(static_cast<std::size_t>((rules + 1) * row), 0.0);
+    for (int r = 0; r < rules; ++r) {
+      for (int k = 0; k < conclusions; ++k) {
+        ce.interval_constants_[static_cast<std::size_t>(r * row + k)] = constants[r * conclusions + k];
+      }
+    }
     ce.interval_tuple_weights_.clear();
     ce.interval_tuple_constants_.clear();
+    g.unit_weights = std::all_of(weights, weights + rules, [](double w) { return w == 1.0; });
     for (const int r : tuple_rule) {
       ce.interval_tuple_weights_.push_back(r < rules ? weights[r] : 0.0);
-      for (int k = 0; k < conclusions; ++k) {
-        ce.interval_tuple_constants_.push_back(ce.interval_constants_[static_cast<std::size_t>(r * conclusions + k)]);
+      for (int k = 0; k < row; ++k) {
+        ce.interval_tuple_constants_.push_back(ce.interval_constants_[static_cast<std::size_t>(r * row + k)]);
       }
     }
     ce.interval_tuple_rule_ = std::move(tuple_rule);
     ce.interval_buckets_ = std::move(all_buckets);
-    ce.interval_entries_ = std::move(all_entries);
+    // Rows of row_width entries as structure of arrays (packed pairs).
+    const std::size_t rows = all_entries.size() / static_cast<std::size_t>(row_width);
+    ce.interval_rows_.assign(rows * 4 * static_cast<std::size_t>(row_width), 0.0);
+    ce.interval_row_offsets_.assign(all_entries.size(), 0);
+    ce.interval_row_clips_.assign(all_entries.size(), 0);
+    for (std::size_t r = 0; r < rows; ++r) {
+      double* soa = ce.interval_rows_.data() + r * 4 * static_cast<std::size_t>(row_width);
+      for (int m = 0; m < row_width; ++m) {
+        const std::size_t i = r * static_cast<std::size_t>(row_width) + static_cast<std::size_t>(m);
+        const IntervalEntry& e = all_entries[i];
+        soa[m] = e.value;
+        soa[row_width + m] = e.h;
+        soa[2 * row_width + m] = e.p;
+        soa[3 * row_width + m] = e.den;
+        ce.interval_row_offsets_[i] = e.offset;
+        ce.interval_row_clips_[i] = static_cast<std::uint8_t>(e.clip);
+      }
+    }
     ce.interval_grid_ = g;
   }
 
@@ -1556,34 +1594,72 @@ inline void GridRules(const int* size, const int* const* lists, const int* tuple
 // (a term left out, or padding) cannot fire (see GridWork), so leaving it
 // out is exact. Returns false, having written nothing, on a non-finite
 // input or an interval with more entries than W.
-// d when d >= t, else +0 (NaN: +0), without a branch or a trip through
-// the integer registers (the firing test sits on the critical path).
-inline double KeepIfAtLeast(double d, double t) {
+// The interval grid's K running sums sum_k += w z_k, as packed pairs where
+// SSE2 is available (each lane is the scalar IEEE operation, so the bits
+// are the same; the constant rows are padded to an even stride with 0).
+template <int K>
+struct TskSums {
+  static constexpr int kStride = (K + 1) / 2 * 2;  // constants per row
 #if defined(__SSE2__)
-  const __m128d v = _mm_set_sd(d);
-  return _mm_cvtsd_f64(_mm_and_pd(_mm_cmpge_sd(v, _mm_set_sd(t)), v));
+  __m128d pair[kStride / 2];
+  TskSums() {
+    for (__m128d& p : pair) p = _mm_setzero_pd();
+  }
+  void Add(double w, const double* c) {
+    const __m128d wv = _mm_set1_pd(w);
+    for (int q = 0; q < kStride / 2; ++q) pair[q] = _mm_add_pd(pair[q], _mm_mul_pd(wv, _mm_loadu_pd(c + 2 * q)));
+  }
+  // w = d when the rule fires (IsGt(d, 0) == d >= 1e-6), else +0; adds
+  // w z_k and returns w. The mask is computed on the broadcast pair, so no
+  // scalar-to-pair shuffles.
+  double AddIfFires(double d, const double* c) {
+    const __m128d dv = _mm_set1_pd(d);
+    const __m128d wv = _mm_and_pd(_mm_cmpge_pd(dv, _mm_set1_pd(kFuzzyliteEpsilon)), dv);
+    for (int q = 0; q < kStride / 2; ++q) pair[q] = _mm_add_pd(pair[q], _mm_mul_pd(wv, _mm_loadu_pd(c + 2 * q)));
+    return _mm_cvtsd_f64(wv);
+  }
+  // sums[k] and sums[k] / wts (one packed division per pair).
+  void Store(double wts, double* sums, double* quotients) const {
+    const __m128d wv = _mm_set1_pd(wts);
+    for (int q = 0; q < kStride / 2; ++q) {
+      _mm_storeu_pd(sums + 2 * q, pair[q]);
+      _mm_storeu_pd(quotients + 2 * q, _mm_div_pd(pair[q], wv));
+    }
+  }
 #else
-  return branchless::Select(d >= t, d, 0.0);
+  double sum[kStride] = {};
+  void Add(double w, const double* c) {
+    for (int k = 0; k < kStride; ++k) sum[k] += w * c[k];
+  }
+  double AddIfFires(double d, const double* c) {
+    const double w = branchless::Select(d >= kFuzzyliteEpsilon, d, 0.0);
+    Add(w, c);
+    return w;
+  }
+  void Store(double wts, double* sums, double* quotients) const {
+    for (int k = 0; k < kStride; ++k) {
+      sums[k] = sum[k];
+      quotients[k] = sum[k] / wts;
+    }
+  }
 #endif
-}
+};
 
-template <int D, int L, int W, int K, bool kProduct, typename Tables>
-inline void IntervalTuples(const double (&value)[L][W], const int (&offset)[L][W], double head, int tuple,
-                           const Tables& tables, bool in_order, double* sum, double& wts,
-                           double* degree, std::uint64_t* fired) {
+template <int D, int L, int W, int K, bool kProduct, bool kInOrder, typename Tables>
+inline void IntervalTuples(const double (&value)[L][IntervalRowWidth(W)], const int (&offset)[L][W], double head,
+                           int tuple,
+                           const Tables& tables, TskSums<K>& sums, double& wts, double* degree, std::uint64_t* fired) {
   for (int m = 0; m < W; ++m) {
     const double v = value[D][m];
     const double fold = D == 0 ? v : (kProduct ? head * v : (head < v ? head : v));
     const int t = tuple + offset[D][m];
     if constexpr (D + 1 < L) {
-      IntervalTuples<D + 1, L, W, K, kProduct>(value, offset, fold, t, tables, in_order, sum, wts, degree, fired);
+      IntervalTuples<D + 1, L, W, K, kProduct, kInOrder>(value, offset, fold, t, tables, sums, wts, degree, fired);
     } else {
-      const double dr = tables.tuple_weights[t] * fold;  // a weight of 1: 1 * d == d exactly
-      if (in_order) {
-        const double w = KeepIfAtLeast(dr, kFuzzyliteEpsilon);  // IsGt(dr, 0) == (dr >= 1e-6)
-        const double* c = tables.tuple_constants + t * K;
-        for (int k = 0; k < K; ++k) sum[k] += w * c[k];
-        wts += w;
+      // A weight of 1: 1 * d == d exactly (a tuple with padding has weight 0).
+      const double dr = tables.unit_weights ? fold : tables.tuple_weights[t] * fold;
+      if (kInOrder) {
+        wts += sums.AddIfFires(dr, tables.tuple_constants + t * TskSums<K>::kStride);
       } else {
         const int r = tables.tuple_rule[t];
         degree[r] = dr;
@@ -1700,37 +1776,69 @@ void CompiledEngine::RunUniform(const CompiledEngine& ce, const Block& block, Sc
   }
 }
 
-template <int L, int K, int W, bool kProduct>
+template <int L, int K, int W, bool kProduct, bool kInOrder>
 bool CompiledEngine::RunIntervalGrid(const CompiledEngine& ce, const double* inputs, Scratch& s, double* outputs) {
   const IntervalGrid& g = ce.interval_grid_;
-  const IntervalEntry* entries = ce.interval_entries_.data();
-  double value[L][W];
+  double x[L];
+  double finite = 0.0;
+  for (int d = 0; d < L; ++d) {
+    const IntervalPosition& pos = g.position[d];
+    x[d] = inputs[pos.input];
+    if (pos.lock_range) x[d] = Bound(x[d], pos.minimum, pos.maximum);
+    finite += x[d] - x[d];  // 0 for finite inputs; NaN if any is NaN or infinite
+  }
+  if (!(finite == 0.0)) return false;
+  constexpr int kRow = IntervalRowWidth(W);
+  double value[L][kRow];
   int offset[L][W];
   for (int d = 0; d < L; ++d) {
     const IntervalPosition& pos = g.position[d];
-    double x = inputs[pos.input];
-    if (pos.lock_range) x = Bound(x, pos.minimum, pos.maximum);
-    if (!(x - x == 0.0)) return false;  // NaN or infinite
-    const IntervalBucket& bucket = ce.interval_buckets_[static_cast<std::size_t>(pos.bucket_begin + BucketOf(pos, x))];
-    const int begin = bucket.begin[static_cast<int>(x >= bucket.cut[0]) + static_cast<int>(x >= bucket.cut[1])];
-    if (begin < 0) return false;  // a narrow interval with more entries: general path
-    for (int m = 0; m < W; ++m) {
-      const IntervalEntry& e = entries[begin + m];
-      value[d][m] = IntervalValue(e, x);
-      offset[d][m] = e.offset;
+    const IntervalBucket& bucket = ce.interval_buckets_[static_cast<std::size_t>(pos.bucket_begin + BucketOf(pos, x[d]))];
+    const int code = bucket.begin[static_cast<int>(x[d] >= bucket.cut[0]) + static_cast<int>(x[d] >= bucket.cut[1])];
+    if (code < 0) return false;  // a narrow interval with more entries: general path
+    const int row = code >> 1;
+    // row: value[kRow], h[kRow], p[kRow], den[kRow] (see IntervalValue).
+    const double* r = ce.interval_rows_.data() + row * 4 * kRow;
+    if (code & 1) {  // a Trapezoid's rising edge among them (rare): entry by entry
+      const std::uint8_t* clip = ce.interval_row_clips_.data() + row * kRow;
+      for (int m = 0; m < kRow; ++m) {
+        if (clip[m]) {
+          const double t = (x[d] - r[2 * kRow + m]) / r[3 * kRow + m];
+          value[d][m] = r[m] + r[kRow + m] * (1.0 < t ? 1.0 : t);
+        } else {
+          value[d][m] = r[m] + (r[kRow + m] * (x[d] - r[2 * kRow + m])) / r[3 * kRow + m];
+        }
+      }
+    } else {
+#if defined(__SSE2__)
+      // value + (h (x - p)) / den, two entries per instruction (each lane
+      // the scalar IEEE operation: the same bits as IntervalValue).
+      const __m128d xv = _mm_set1_pd(x[d]);
+      for (int q = 0; q < kRow / 2; ++q) {
+        const __m128d v = _mm_add_pd(
+            _mm_loadu_pd(r + 2 * q),
+            _mm_div_pd(_mm_mul_pd(_mm_loadu_pd(r + kRow + 2 * q), _mm_sub_pd(xv, _mm_loadu_pd(r + 2 * kRow + 2 * q))),
+                       _mm_loadu_pd(r + 3 * kRow + 2 * q)));
+        _mm_storeu_pd(&value[d][2 * q], v);
+      }
+#else
+      for (int m = 0; m < kRow; ++m) value[d][m] = r[m] + (r[kRow + m] * (x[d] - r[2 * kRow + m])) / r[3 * kRow + m];
+#endif
     }
+    const int* offsets = ce.interval_row_offsets_.data() + row * kRow;
+    for (int m = 0; m < W; ++m) offset[d][m] = offsets[m];
   }
-  double sum[K], wts = 0.0;
-  for (int k = 0; k < K; ++k) sum[k] = 0.0;
+  TskSums<K> sums;
+  double wts = 0.0;
   std::uint64_t fired[5] = {0, 0, 0, 0, 0};  // bit R (trash) is never set: its weight is 0
   const IntervalTables tables{ce.interval_tuple_rule_.data(), ce.interval_tuple_weights_.data(),
-                              ce.interval_tuple_constants_.data()};
+                              ce.interval_tuple_constants_.data(), g.unit_weights};
   double* degree = s.rule_degrees_.data();
-  IntervalTuples<0, L, W, K, kProduct>(value, offset, 0.0, 0, tables, g.in_order, sum, wts, degree, fired);
+  IntervalTuples<0, L, W, K, kProduct, kInOrder>(value, offset, 0.0, 0, tables, sums, wts, degree, fired);
   // Whether any rule fired: in order, a fired rule adds its w >= 1e-6 to wts
   // and the others +0, so wts > 0 exactly when one did.
   bool any = wts > 0.0;
-  if (!g.in_order) {
+  if (!kInOrder) {
     const double* constants = ce.interval_constants_.data();
     for (int word = 0; word * 64 <= g.rules; ++word) {
       std::uint64_t bits = fired[word];
@@ -1739,24 +1847,27 @@ bool CompiledEngine::RunIntervalGrid(const CompiledEngine& ce, const double* inp
         const int r = word * 64 + __builtin_ctzll(bits);
         bits &= bits - 1;
         const double dr = degree[r];
-        const double* c = constants + r * K;
-        for (int k = 0; k < K; ++k) sum[k] += dr * c[k];
+        sums.Add(dr, constants + r * TskSums<K>::kStride);
         wts += dr;
       }
     }
   }
+  double sum[TskSums<K>::kStride], quotient[TskSums<K>::kStride];  // quotient: for WeightedAverage
+  sums.Store(wts, sum, quotient);
   double* previous = s.previous_.data();
   for (int k = 0; k < K; ++k) {
     const IntervalOutput& out = g.outputs[k];
     const int o = out.output;
     double result;
     if (any) {
-      result = out.weighted_average ? sum[k] / wts : sum[k];
+      result = out.weighted_average ? quotient[k] : sum[k];
     } else {
       result = out.lock_previous && !std::isnan(previous[o]) ? previous[o] : out.default_value;
     }
     if (out.lock_range) result = Bound(result, out.minimum, out.maximum);
-    if (IsFinite(result)) previous[o] = result;
+    // The last finite value, as the general step 4 keeps it; only
+    // lock-previous outputs ever read it.
+    if (g.track_previous && IsFinite(result)) previous[o] = result;
     outputs[o] = result;
   }
   return true;
@@ -1765,7 +1876,13 @@ bool CompiledEngine::RunIntervalGrid(const CompiledEngine& ce, const double* inp
 void CompiledEngine::Evaluate(const double* inputs, Scratch& s, double* outputs) const {
   assert(s.input_values_.size() == inputs_.size() && s.previous_.size() == outputs_.size());
   // The interval grid engine, when Compile chose it (finite inputs only).
+  // The general path is a function of its own, so that this one needs no
+  // stack frame of its own.
   if (interval_grid_.run != nullptr && interval_grid_.run(*this, inputs, s, outputs)) return;
+  EvaluateGeneral(inputs, s, outputs);
+}
+
+void CompiledEngine::EvaluateGeneral(const double* inputs, Scratch& s, double* outputs) const {
   using namespace fuzzy_compare;
 
   // 1. Inputs.

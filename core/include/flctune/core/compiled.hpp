@@ -354,27 +354,37 @@ class CompiledEngine {
     IntervalOutput outputs[4];            // conclusion k's output
     int rules = 0;                        // R; rule R is the "trash" rule of padded tuples (weight 0, constants 0)
     int tuples = 1;                       // width^L: tuples visited per evaluation
-    bool in_order = false;                // tuple order is rule order: no bit set needed
-    // Evaluate's whole body for this (L, K, W, norm); returns
+    bool track_previous = false;          // an output has lock-previous: keep Scratch::previous_
+    bool unit_weights = false;            // every rule weight is 1: no multiply
+    // Evaluate's whole body for this (L, K, W, norm, whether tuple order is
+    // rule order: then no bit set is needed); returns
     // false, having written nothing, on a non-finite input or an overfull
     // interval (then the general path runs).
     bool (*run)(const CompiledEngine&, const double*, Scratch&, double*) = nullptr;
   };
   struct IntervalBucket {
     double cut[2] = {0.0, 0.0};
-    int begin[3] = {-1, -1, -1};          // into interval_entries_; -1: an interval with more than W entries
+    // Per interval: (row << 1) | (an entry has clip), or -1: more than W entries.
+    int begin[3] = {-1, -1, -1};
   };
   struct IntervalTables {                 // the per-tuple tables, as pointers for the hot loop
     const int* tuple_rule;
     const double* tuple_weights;
     const double* tuple_constants;
+    bool unit_weights;
   };
   IntervalGrid interval_grid_;
   std::vector<IntervalBucket> interval_buckets_;
-  std::vector<IntervalEntry> interval_entries_;
+  // Interval rows (row_width = W rounded up to even entries, padding
+  // included): value[rw], h[rw], p[rw], den[rw] per row (structure of
+  // arrays, for packed arithmetic), and per entry its offset and clip flag.
+  std::vector<double> interval_rows_;
+  std::vector<int> interval_row_offsets_;
+  std::vector<std::uint8_t> interval_row_clips_;
   // Per tuple index t in [0, (L + 1) R) (a tuple with padding has t >= R):
   // its rule (R for padding), weight (0 for padding) and the rule's K
-  // constants (0 for padding); and per rule r <= R the K constants.
+  // constants (0 for padding); and per rule r <= R the K constants. Rows of
+  // constants have an even stride (K rounded up, padded with 0).
   std::vector<int> interval_tuple_rule_;
   std::vector<double> interval_tuple_weights_;
   std::vector<double> interval_tuple_constants_;
@@ -416,7 +426,8 @@ class CompiledEngine {
   void ComputeMemberships(const double* values, double* mu) const;
   template <int L, int K, bool kProduct, bool kUnitWeights, bool kGrid>
   static void RunUniform(const CompiledEngine& ce, const Block& block, Scratch& s);
-  template <int L, int K, int W, bool kProduct>
+  void EvaluateGeneral(const double* inputs, Scratch& s, double* outputs) const;  // every step, no fast engine
+  template <int L, int K, int W, bool kProduct, bool kInOrder>
   static bool RunIntervalGrid(const CompiledEngine& ce, const double* inputs, Scratch& s, double* outputs);
   double RunAntecedent(const CompiledRule& rule, const Block& block, Scratch& s) const;
   double OutputActivationDegree(int output, int term, const Scratch& s) const;
