@@ -322,9 +322,9 @@ struct CompiledEngine::Impl {
   // (enabled) rule block, uniform (see Block), concluding every output;
   // position d of every rule names a plain (unhedged) term of one and the
   // same input variable; the rules are each tuple of the positions' term
-  // lists exactly once (any order; < 256 rules); every such term is a
-  // Triangle, Trapezoid or Ramp with finite parameters and height; weights
-  // in [0, 1]. Each interval's entries are checked against Membership at
+  // lists exactly once (in tuple order with <= 4096 rules, or in any order
+  // with < 64); every such term is a Triangle, Trapezoid or Ramp with
+  // finite parameters and height; weights in [0, 1]. Each interval's entries are checked against Membership at
   // sampled points (both ends and inside), and the bucket lookup against
   // the plain count of cuts, before the path is taken.
   static void BuildIntervalGrid(CompiledEngine& ce) {
@@ -336,7 +336,7 @@ struct CompiledEngine::Impl {
     if (!b.uniform) return;
     const int length = b.chain_length, conclusions = b.conclusion_count;
     const int rules = b.rule_end - b.rule_begin;
-    if (rules < 1 || rules >= 4 * 64 || conclusions != static_cast<int>(ce.outputs_.size())) return;
+    if (rules < 1 || rules > 4096 || conclusions != static_cast<int>(ce.outputs_.size())) return;
     const double* weights = ce.uniform_weights_.data() + b.uniform_weight_begin;
     if (!std::all_of(weights, weights + rules, [](double w) { return w >= 0.0 && w <= 1.0; })) return;
     const double* constants = ce.uniform_constants_.data() + b.uniform_constant_begin;
@@ -403,6 +403,7 @@ struct CompiledEngine::Impl {
     }
     bool in_order = true;
     for (int t = 0; t < rules; ++t) in_order = in_order && tuple_rule[static_cast<std::size_t>(t)] == t;
+    if (!in_order && rules > 63) return;  // the fired rules are one 64-bit set (rules and the trash rule)
 
     // Per position: cuts, buckets, intervals, entries. Built into locals
     // first, so a late rejection leaves ce unchanged.
@@ -585,8 +586,15 @@ struct CompiledEngine::Impl {
       io.maximum = out.maximum;
       io.default_value = out.default_value;
     }
+    g.lock_inputs = false;
+    for (int d = 0; d < length; ++d) g.lock_inputs = g.lock_inputs || g.position[d].lock_range;
     g.track_previous = false;
-    for (int k = 0; k < conclusions; ++k) g.track_previous = g.track_previous || g.outputs[k].lock_previous;
+    g.plain_outputs = true;
+    for (int k = 0; k < conclusions; ++k) {
+      const CompiledEngine::IntervalOutput& io = g.outputs[k];
+      g.track_previous = g.track_previous || io.lock_previous;
+      g.plain_outputs = g.plain_outputs && io.weighted_average && !io.lock_range && !io.lock_previous;
+    }
     g.run = PickInterval(length, conclusions, width, b.fast_kind == 2, in_order);
     const int row = (conclusions + 1) / 2 * 2;  // TskSums<K>::kStride
     ce.interval_constants_.assign(static_cast<std::size_t>((rules + 1) * row), 0.0);
@@ -1648,7 +1656,7 @@ struct TskSums {
 template <int D, int L, int W, int K, bool kProduct, bool kInOrder, typename Tables>
 inline void IntervalTuples(const double (&value)[L][IntervalRowWidth(W)], const int (&offset)[L][W], double head,
                            int tuple,
-                           const Tables& tables, TskSums<K>& sums, double& wts, double* degree, std::uint64_t* fired) {
+                           const Tables& tables, TskSums<K>& sums, double& wts, double* degree, std::uint64_t& fired) {
   for (int m = 0; m < W; ++m) {
     const double v = value[D][m];
     const double fold = D == 0 ? v : (kProduct ? head * v : (head < v ? head : v));
@@ -1661,9 +1669,9 @@ inline void IntervalTuples(const double (&value)[L][IntervalRowWidth(W)], const 
       if (kInOrder) {
         wts += sums.AddIfFires(dr, tables.tuple_constants + t * TskSums<K>::kStride);
       } else {
-        const int r = tables.tuple_rule[t];
+        const int r = tables.tuple_rule[t];  // < 64 (Compile keeps larger out-of-order grids general)
         degree[r] = dr;
-        fired[r >> 6] |= static_cast<std::uint64_t>(dr >= kFuzzyliteEpsilon) << (r & 63);
+        fired |= static_cast<std::uint64_t>(dr >= kFuzzyliteEpsilon) << r;
       }
     }
   }
@@ -1784,7 +1792,7 @@ bool CompiledEngine::RunIntervalGrid(const CompiledEngine& ce, const double* inp
   for (int d = 0; d < L; ++d) {
     const IntervalPosition& pos = g.position[d];
     x[d] = inputs[pos.input];
-    if (pos.lock_range) x[d] = Bound(x[d], pos.minimum, pos.maximum);
+    if (g.lock_inputs && pos.lock_range) x[d] = Bound(x[d], pos.minimum, pos.maximum);
     finite += x[d] - x[d];  // 0 for finite inputs; NaN if any is NaN or infinite
   }
   if (!(finite == 0.0)) return false;
@@ -1830,7 +1838,7 @@ bool CompiledEngine::RunIntervalGrid(const CompiledEngine& ce, const double* inp
   }
   TskSums<K> sums;
   double wts = 0.0;
-  std::uint64_t fired[5] = {0, 0, 0, 0, 0};  // bit R (trash) is never set: its weight is 0
+  std::uint64_t fired = 0;  // out of order: bit r = rule r fired (bit R, the trash rule, never: weight 0)
   const IntervalTables tables{ce.interval_tuple_rule_.data(), ce.interval_tuple_weights_.data(),
                               ce.interval_tuple_constants_.data(), g.unit_weights};
   double* degree = s.rule_degrees_.data();
@@ -1840,20 +1848,22 @@ bool CompiledEngine::RunIntervalGrid(const CompiledEngine& ce, const double* inp
   bool any = wts > 0.0;
   if (!kInOrder) {
     const double* constants = ce.interval_constants_.data();
-    for (int word = 0; word * 64 <= g.rules; ++word) {
-      std::uint64_t bits = fired[word];
-      any = any || bits != 0;
-      while (bits != 0) {
-        const int r = word * 64 + __builtin_ctzll(bits);
-        bits &= bits - 1;
-        const double dr = degree[r];
-        sums.Add(dr, constants + r * TskSums<K>::kStride);
-        wts += dr;
-      }
+    any = fired != 0;
+    for (std::uint64_t bits = fired; bits != 0; bits &= bits - 1) {  // ascending rule order
+      const int r = __builtin_ctzll(bits);
+      const double dr = degree[r];
+      sums.Add(dr, constants + r * TskSums<K>::kStride);
+      wts += dr;
     }
   }
   double sum[TskSums<K>::kStride], quotient[TskSums<K>::kStride];  // quotient: for WeightedAverage
   sums.Store(wts, sum, quotient);
+  if (g.plain_outputs && any) {
+    // The common case in one go: every output a WeightedAverage without
+    // lock-range or lock-previous, and a rule fired.
+    for (int k = 0; k < K; ++k) outputs[g.outputs[k].output] = quotient[k];
+    return true;
+  }
   double* previous = s.previous_.data();
   for (int k = 0; k < K; ++k) {
     const IntervalOutput& out = g.outputs[k];

@@ -486,6 +486,7 @@ TEST(CompiledEngine, IntervalGridMatchesReferenceOnGridEngines) {
       const std::string label = std::string(conjunction) + " L=" + std::to_string(inputs);
       ExpectIntervalGridMatches(c, label);
       c.shuffle = true;
+      c.terms = inputs == 4 ? 2 : 3;  // < 64 rules: out of order, the fired rules are one 64-bit set
       ExpectIntervalGridMatches(c, label + " shuffled");
     }
     GridConfig c;
@@ -585,7 +586,7 @@ TEST(CompiledEngine, IntervalGridLeavesOtherEnginesToTheGeneralPath) {
   const std::size_t second_rule = base.find("  rule: ", first_rule + 1);
   const std::string without_first_rule = base.substr(0, first_rule) + base.substr(second_rule);
   const std::string first = base.substr(first_rule, second_rule - first_rule);
-  const std::vector<std::pair<std::string, std::string>> cases = {
+  std::vector<std::pair<std::string, std::string>> cases = {
       {"a Gaussian term", replaced("term: t1 Triangle", "term: t1 Gaussian 5 1 #")},
       {"an incomplete grid", without_first_rule},
       {"a duplicated rule", base + first},
@@ -598,6 +599,11 @@ TEST(CompiledEngine, IntervalGridLeavesOtherEnginesToTheGeneralPath) {
       {"a second block", base + "RuleBlock: more\n  activation: General\n  rule: if x0 is t1 then y0 is c2\n"},
       {"a disabled input", replaced("InputVariable: x1\n  enabled: true", "InputVariable: x1\n  enabled: false")},
   };
+  GridConfig big;  // 64 rules out of tuple order: more than one 64-bit set
+  big.inputs = 3;
+  big.terms = 4;
+  big.shuffle = true;
+  cases.emplace_back("64 shuffled rules", GridFll(big));
   for (const auto& [label, text] : cases) {
     std::string fll = text;
     // "#" ends a replaced term's parameters: drop the rest of that line.

@@ -354,7 +354,9 @@ class CompiledEngine {
     IntervalOutput outputs[4];            // conclusion k's output
     int rules = 0;                        // R; rule R is the "trash" rule of padded tuples (weight 0, constants 0)
     int tuples = 1;                       // width^L: tuples visited per evaluation
+    bool lock_inputs = false;             // an input has lock-range
     bool track_previous = false;          // an output has lock-previous: keep Scratch::previous_
+    bool plain_outputs = false;           // every output WeightedAverage, no lock-range, no lock-previous
     bool unit_weights = false;            // every rule weight is 1: no multiply
     // Evaluate's whole body for this (L, K, W, norm, whether tuple order is
     // rule order: then no bit set is needed); returns
