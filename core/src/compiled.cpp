@@ -229,7 +229,7 @@ struct CompiledEngine::Impl {
 
   // --- the interval grid (see CompiledEngine::IntervalGrid) ----------------
   using IntervalEntry = CompiledEngine::IntervalEntry;
-  using IntervalRunFn = bool (*)(const CompiledEngine&, const double*, Scratch&, double*);
+  using IntervalRunFn = void (*)(const CompiledEngine&, const double*, Scratch&, double*);
 
   // The branch Membership (membership.hpp) takes for a Triangle, Trapezoid
   // or Ramp with finite parameters at x, line by line: false for a branch
@@ -568,7 +568,7 @@ struct CompiledEngine::Impl {
           if (record.begin[j] >= 0) {  // (begin << 1) | whether an entry is a Trapezoid's clipped edge
             const IntervalEntry* e = all_entries.data() + record.begin[j];
             const bool clip = std::any_of(e, e + width, [](const IntervalEntry& q) { return q.clip != 0; });
-            record.begin[j] = record.begin[j] / row_width * 2 + (clip ? 1 : 0);  // the row
+            record.begin[j] = record.begin[j] * 4 + (clip ? 1 : 0);  // the row's first double | clip
           }
         }
         all_buckets.push_back(record);
@@ -595,6 +595,8 @@ struct CompiledEngine::Impl {
       g.track_previous = g.track_previous || io.lock_previous;
       g.plain_outputs = g.plain_outputs && io.weighted_average && !io.lock_range && !io.lock_previous;
     }
+    g.identity_outputs = true;
+    for (int k = 0; k < conclusions; ++k) g.identity_outputs = g.identity_outputs && g.outputs[k].output == k;
     g.run = PickInterval(length, conclusions, width, b.fast_kind == 2, in_order);
     const int row = (conclusions + 1) / 2 * 2;  // TskSums<K>::kStride
     ce.interval_constants_.assign(static_cast<std::size_t>((rules + 1) * row), 0.0);
@@ -1785,7 +1787,7 @@ void CompiledEngine::RunUniform(const CompiledEngine& ce, const Block& block, Sc
 }
 
 template <int L, int K, int W, bool kProduct, bool kInOrder>
-bool CompiledEngine::RunIntervalGrid(const CompiledEngine& ce, const double* inputs, Scratch& s, double* outputs) {
+void CompiledEngine::RunIntervalGrid(const CompiledEngine& ce, const double* inputs, Scratch& s, double* outputs) {
   const IntervalGrid& g = ce.interval_grid_;
   double x[L];
   double finite = 0.0;
@@ -1795,7 +1797,7 @@ bool CompiledEngine::RunIntervalGrid(const CompiledEngine& ce, const double* inp
     if (g.lock_inputs && pos.lock_range) x[d] = Bound(x[d], pos.minimum, pos.maximum);
     finite += x[d] - x[d];  // 0 for finite inputs; NaN if any is NaN or infinite
   }
-  if (!(finite == 0.0)) return false;
+  if (!(finite == 0.0)) return ce.EvaluateGeneral(inputs, s, outputs);  // NaN or infinite input
   constexpr int kRow = IntervalRowWidth(W);
   double value[L][kRow];
   int offset[L][W];
@@ -1803,12 +1805,12 @@ bool CompiledEngine::RunIntervalGrid(const CompiledEngine& ce, const double* inp
     const IntervalPosition& pos = g.position[d];
     const IntervalBucket& bucket = ce.interval_buckets_[static_cast<std::size_t>(pos.bucket_begin + BucketOf(pos, x[d]))];
     const int code = bucket.begin[static_cast<int>(x[d] >= bucket.cut[0]) + static_cast<int>(x[d] >= bucket.cut[1])];
-    if (code < 0) return false;  // a narrow interval with more entries: general path
-    const int row = code >> 1;
+    if (code < 0) return ce.EvaluateGeneral(inputs, s, outputs);  // a narrow interval with more entries
+    // code = (row * 4 kRow) | clip: the row's first double, a multiple of 8;
     // row: value[kRow], h[kRow], p[kRow], den[kRow] (see IntervalValue).
-    const double* r = ce.interval_rows_.data() + row * 4 * kRow;
+    const double* r = ce.interval_rows_.data() + (code & ~1);
     if (code & 1) {  // a Trapezoid's rising edge among them (rare): entry by entry
-      const std::uint8_t* clip = ce.interval_row_clips_.data() + row * kRow;
+      const std::uint8_t* clip = ce.interval_row_clips_.data() + (code >> 2);
       for (int m = 0; m < kRow; ++m) {
         if (clip[m]) {
           const double t = (x[d] - r[2 * kRow + m]) / r[3 * kRow + m];
@@ -1833,7 +1835,7 @@ bool CompiledEngine::RunIntervalGrid(const CompiledEngine& ce, const double* inp
       for (int m = 0; m < kRow; ++m) value[d][m] = r[m] + (r[kRow + m] * (x[d] - r[2 * kRow + m])) / r[3 * kRow + m];
 #endif
     }
-    const int* offsets = ce.interval_row_offsets_.data() + row * kRow;
+    const int* offsets = ce.interval_row_offsets_.data() + (code >> 2);  // row * kRow
     for (int m = 0; m < W; ++m) offset[d][m] = offsets[m];
   }
   TskSums<K> sums;
@@ -1861,8 +1863,12 @@ bool CompiledEngine::RunIntervalGrid(const CompiledEngine& ce, const double* inp
   if (g.plain_outputs && any) {
     // The common case in one go: every output a WeightedAverage without
     // lock-range or lock-previous, and a rule fired.
-    for (int k = 0; k < K; ++k) outputs[g.outputs[k].output] = quotient[k];
-    return true;
+    if (g.identity_outputs) {
+      for (int k = 0; k < K; ++k) outputs[k] = quotient[k];
+    } else {
+      for (int k = 0; k < K; ++k) outputs[g.outputs[k].output] = quotient[k];
+    }
+    return;
   }
   double* previous = s.previous_.data();
   for (int k = 0; k < K; ++k) {
@@ -1880,7 +1886,6 @@ bool CompiledEngine::RunIntervalGrid(const CompiledEngine& ce, const double* inp
     if (g.track_previous && IsFinite(result)) previous[o] = result;
     outputs[o] = result;
   }
-  return true;
 }
 
 void CompiledEngine::Evaluate(const double* inputs, Scratch& s, double* outputs) const {
@@ -1888,7 +1893,7 @@ void CompiledEngine::Evaluate(const double* inputs, Scratch& s, double* outputs)
   // The interval grid engine, when Compile chose it (finite inputs only).
   // The general path is a function of its own, so that this one needs no
   // stack frame of its own.
-  if (interval_grid_.run != nullptr && interval_grid_.run(*this, inputs, s, outputs)) return;
+  if (interval_grid_.run != nullptr) return interval_grid_.run(*this, inputs, s, outputs);  // a tail call
   EvaluateGeneral(inputs, s, outputs);
 }
 

@@ -357,16 +357,18 @@ class CompiledEngine {
     bool lock_inputs = false;             // an input has lock-range
     bool track_previous = false;          // an output has lock-previous: keep Scratch::previous_
     bool plain_outputs = false;           // every output WeightedAverage, no lock-range, no lock-previous
+    bool identity_outputs = false;        // conclusion k is output k
     bool unit_weights = false;            // every rule weight is 1: no multiply
     // Evaluate's whole body for this (L, K, W, norm, whether tuple order is
-    // rule order: then no bit set is needed); returns
-    // false, having written nothing, on a non-finite input or an overfull
-    // interval (then the general path runs).
-    bool (*run)(const CompiledEngine&, const double*, Scratch&, double*) = nullptr;
+    // rule order: then no bit set is needed). On a non-finite input or an
+    // overfull interval it hands the row, having written nothing, to
+    // EvaluateGeneral.
+    void (*run)(const CompiledEngine&, const double*, Scratch&, double*) = nullptr;
   };
   struct IntervalBucket {
     double cut[2] = {0.0, 0.0};
-    // Per interval: (row << 1) | (an entry has clip), or -1: more than W entries.
+    // Per interval: (index of the row's first double in interval_rows_, a
+    // multiple of 8) | (an entry has clip), or -1: more than W entries.
     int begin[3] = {-1, -1, -1};
   };
   struct IntervalTables {                 // the per-tuple tables, as pointers for the hot loop
@@ -430,7 +432,7 @@ class CompiledEngine {
   static void RunUniform(const CompiledEngine& ce, const Block& block, Scratch& s);
   void EvaluateGeneral(const double* inputs, Scratch& s, double* outputs) const;  // every step, no fast engine
   template <int L, int K, int W, bool kProduct, bool kInOrder>
-  static bool RunIntervalGrid(const CompiledEngine& ce, const double* inputs, Scratch& s, double* outputs);
+  static void RunIntervalGrid(const CompiledEngine& ce, const double* inputs, Scratch& s, double* outputs);
   double RunAntecedent(const CompiledRule& rule, const Block& block, Scratch& s) const;
   double OutputActivationDegree(int output, int term, const Scratch& s) const;
   void Fire(const CompiledRule& rule, const Block& block, double degree, Scratch& s) const;
