@@ -145,11 +145,15 @@ TuneResult Run(const CampaignConfig& c, const CampaignInputs& in, const TuneOpti
     opt::WriteCheckpointAtomic((dir / "checkpoint.json").string(), k);
   };
 
-  // Evaluations of all islands before this session (for the pace shown).
-  std::uint64_t archipelago_start_evals = 0;
-  for (double e : comm.AllGather({static_cast<double>(state->started() ? state->evaluations() : 0)})) {
-    archipelago_start_evals += static_cast<std::uint64_t>(e);
-  }
+  // Evaluations of all islands so far (collective).
+  auto total_evaluations = [&] {
+    std::uint64_t total = 0;
+    for (double e : comm.AllGather({static_cast<double>(state->started() ? state->evaluations() : 0)})) {
+      total += static_cast<std::uint64_t>(e);
+    }
+    return total;
+  };
+  const std::uint64_t archipelago_start_evals = total_evaluations();  // before this session (for the pace shown)
   int session_generations = 0;
   const opt::IslandObserver observer = [&](const opt::GenerationRecord& rec, const opt::MigrationReport* migration) {
     // Statistics of every island, in island order.
@@ -235,7 +239,8 @@ TuneResult Run(const CampaignConfig& c, const CampaignInputs& in, const TuneOpti
   const opt::Champion champion =
       opt::FindChampion(state->started() ? state->best_x() : opt::Genome{}, state->started() ? state->best_f() : kNaN, comm);
   result.generations = state->generation();
-  result.evaluations = book.log.empty() ? 0 : book.log.back().evaluations;
+  // The end refinements included (the log's last row was written before them).
+  result.evaluations = total_evaluations();
   if (result.status == TuneStatus::kInterrupted || island != 0) {
     book.Report(result);
     result.stats = objective.stats();

@@ -7,6 +7,7 @@
 #include <unistd.h>
 
 #include <cstdio>
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
@@ -37,11 +38,16 @@ inline std::string Slurp(const fs::path& p) {
 
 // Starts argv[0] (looked up on PATH) with stdout/stderr in <log>.out and
 // <log>.err, in a process group of its own (kill(-pid, ...) reaches all of
-// it, e.g. mpirun and its ranks).
-inline pid_t Spawn(std::vector<std::string> argv, const fs::path& log) {
+// it, e.g. mpirun and its ranks). `env` entries "NAME=value" are set in the
+// child only.
+inline pid_t Spawn(std::vector<std::string> argv, const fs::path& log, const std::vector<std::string>& env = {}) {
   const pid_t pid = ::fork();
   if (pid == 0) {
     ::setpgid(0, 0);
+    for (const std::string& e : env) {
+      const auto eq = e.find('=');
+      ::setenv(e.substr(0, eq).c_str(), e.substr(eq + 1).c_str(), 1);
+    }
     const std::string out = log.string() + ".out", err = log.string() + ".err";
     if (!std::freopen(out.c_str(), "w", stdout) || !std::freopen(err.c_str(), "w", stderr)) _exit(127);
     std::vector<char*> c;

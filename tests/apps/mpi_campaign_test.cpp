@@ -60,7 +60,16 @@ pid_t Spawn(int ranks, const std::vector<std::string>& args, const fs::path& log
   }
   argv.push_back(FLCTUNE_CLI);
   argv.insert(argv.end(), args.begin(), args.end());
-  return test::Spawn(argv, log);
+  std::vector<std::string> env;
+  if (ranks > 0) {
+    // Under the sanitizer build: Open MPI's plugins, unloaded by
+    // MPI_Finalize, leave allocations LeakSanitizer cannot even attribute
+    // (<unknown module>); leak checks are off for MPI ranks only, address
+    // and undefined-behaviour checks stay on.
+    const char* asan = std::getenv("ASAN_OPTIONS");
+    env.push_back(std::string("ASAN_OPTIONS=") + (asan && *asan ? std::string(asan) + ":" : "") + "detect_leaks=0");
+  }
+  return test::Spawn(argv, log, env);
 }
 
 int Tune(int ranks, const fs::path& out, std::vector<std::string> extra) {
