@@ -402,6 +402,7 @@ struct GridConfig {
   bool close = false;            // two breakpoints 5e-7 apart (within the tolerance)
   bool reversed = false;         // rules name the inputs last first
   bool lock = false;             // lock-range on inputs and outputs, lock-previous, default nan
+  bool gaps = false;             // narrow terms: some inputs fire no rule (default or previous value)
   std::uint64_t seed = 1;
 };
 
@@ -419,7 +420,11 @@ std::string GridFll(const GridConfig& c) {
     auto height = [&]() { return c.heights ? " " + std::to_string(0.25 + 0.75 * rng.Uniform()) : std::string(); };
     for (int j = 0; j < c.terms; ++j) {
       const int span = c.overlap ? 2 : 1;
-      const double lo = j - span >= 0 ? b[j - span] : b[0] - 1.0, hi = j + span < c.terms ? b[j + span] : b[j] + 1.0;
+      double lo = j - span >= 0 ? b[j - span] : b[0] - 1.0, hi = j + span < c.terms ? b[j + span] : b[j] + 1.0;
+      if (c.gaps) {
+        lo = b[j] - 0.25 * (10.0 / c.terms);
+        hi = b[j] + 0.25 * (10.0 / c.terms);
+      }
       f << "  term: t" << j << " ";
       if (j == 0) {
         if (c.trapezoids) f << "Trapezoid -1 -0.5 " << b[0] << " " << hi;
@@ -439,7 +444,9 @@ std::string GridFll(const GridConfig& c) {
     f << "OutputVariable: y" << o << "\n  enabled: true\n  range: -1 1\n  lock-range: " << (c.lock ? "true" : "false")
       << "\n  aggregation: none\n  defuzzifier: " << c.defuzzifier << "\n  default: " << (c.lock ? "nan" : "0.125")
       << "\n  lock-previous: " << (c.lock ? "true" : "false") << "\n";
-    for (int k = 0; k < 5; ++k) f << "  term: c" << k << " Constant " << (k == 0 ? 0.0 : rng.Uniform(-1.5, 1.5)) << "\n";
+    // c0 is a zero (-0 for odd seeds: its products are -0, as the reference's).
+    const double zero = c.seed % 2 == 1 ? -0.0 : 0.0;
+    for (int k = 0; k < 5; ++k) f << "  term: c" << k << " Constant " << (k == 0 ? zero : rng.Uniform(-1.5, 1.5)) << "\n";
   }
   f << "RuleBlock: rules\n  enabled: true\n  conjunction: " << c.conjunction
     << "\n  disjunction: Maximum\n  implication: none\n  activation: General\n";
@@ -516,6 +523,14 @@ TEST(CompiledEngine, IntervalGridMatchesReferenceOnGridEngines) {
     c.shuffle = true;
     c.seed = 90;
     ExpectIntervalGridMatches(c, std::string(conjunction) + " lock-range, lock-previous, Automatic");
+    c.gaps = true;
+    c.seed = 91;
+    ExpectIntervalGridMatches(c, std::string(conjunction) + " gaps, lock-previous");
+    c = GridConfig();
+    c.conjunction = conjunction;
+    c.gaps = true;
+    c.seed = 93;
+    ExpectIntervalGridMatches(c, std::string(conjunction) + " gaps, default value");
   }
 }
 
