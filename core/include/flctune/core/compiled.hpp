@@ -71,6 +71,33 @@
 //     only over its support (where its row is not +0), with plain
 //     comparisons (vectorised), and Centroid sums only the samples that can
 //     be non-zero (a +0 sample adds nothing).
+//   - The "interval grid" engine replaces all of Evaluate for the paper's
+//     shape (uses_interval_grid() tells): exactly one enabled rule block,
+//     uniform (above), concluding every output (zero-order TSK, weighted
+//     average or sum, any lock-range/lock-previous/default); proposition d
+//     of every rule names an unhedged term of the same input variable; the
+//     rules are every tuple of those terms exactly once (in tuple order
+//     with <= 4096 rules, or in any order with < 64); the terms are
+//     Triangles, Trapezoids or Ramps with finite parameters; at most 4
+//     terms non-zero at once away from breakpoints. Compile cuts each
+//     input's line at the thresholds lo(p), next(hi(p)) of every breakpoint
+//     (above): between two cuts every branch of every Membership is fixed,
+//     so each interval stores only its non-zero terms as value + (h (x - p))
+//     / den (the branch's own expression: the same double; a Trapezoid's
+//     rising edge as h Min(1, (x - p) / den)), padded with zero entries to a
+//     common width W; Compile checks every interval against Membership at
+//     sampled points. Per evaluation: each input's interval by a bucket
+//     table (a monotone bucket index, then at most two exact comparisons),
+//     the W values (two per packed instruction, lane-wise the scalar IEEE
+//     operations), the W^L tuples folded in proposition order (a tuple with
+//     a zero proposition never fires: product +-0 or NaN, minimum <= 0, so
+//     padding and absent terms are skipped exactly), and sum += w z,
+//     weights += w over the fired rules in rule order: in tuple order a
+//     rule that does not fire adds w = +0, which leaves a sum that is never
+//     -0 unchanged; otherwise the fired rules are a 64-bit set visited in
+//     ascending order. One division per pair of outputs. A NaN or infinite
+//     input, or an interval within a few 1e-6 of several breakpoints that
+//     holds more than W terms, is evaluated by the general path instead.
 
 // Agreement with the reference evaluator: bit-identical outputs. Both call
 // the same Membership/Apply/ApplyHedge functions (membership.hpp, norms.hpp)
@@ -113,7 +140,7 @@ class Scratch {
   std::vector<double> input_values_;    // per input, after lock-range
   std::vector<double> slots_;           // memberships of every input term, then hedged/constant slots
   std::vector<double> stack_;           // postfix evaluation stack
-  std::vector<double> rule_degrees_;    // per rule (all blocks)
+  std::vector<double> rule_degrees_;    // per rule (all blocks), + 1 (the interval grid's trash rule)
   std::vector<int> rule_order_;         // Highest/Lowest: rules sorted by degree
   std::vector<int> activated_term_;     // per output segment: activated term (local index)
   std::vector<double> activated_degree_;
