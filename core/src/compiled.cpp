@@ -324,9 +324,10 @@ struct CompiledEngine::Impl {
   // same input variable; the rules are each tuple of the positions' term
   // lists exactly once (in tuple order with <= 4096 rules, or in any order
   // with < 64); every such term is a Triangle, Trapezoid or Ramp with
-  // finite parameters and height; weights in [0, 1]. Each interval's entries are checked against Membership at
-  // sampled points (both ends and inside), and the bucket lookup against
-  // the plain count of cuts, before the path is taken.
+  // finite parameters and height; weights in [0, 1]. Each interval's
+  // entries are checked against Membership at sampled points (both ends and
+  // inside), and the bucket lookup against the plain count of cuts, before
+  // the path is taken.
   static void BuildIntervalGrid(CompiledEngine& ce) {
     using Block = CompiledEngine::Block;
     constexpr double kInf = std::numeric_limits<double>::infinity();
@@ -536,11 +537,9 @@ struct CompiledEngine::Impl {
     if (width > 4) return;
     if (width == 3) width = 4;  // instantiated for W = 1, 2, 4 (three overlapping terms are rare)
     const int row_width = (width + 1) / 2 * 2;  // IntervalRowWidth(W)
-    g.tuples = 1;
     for (int d = 0; d < length; ++d) {
       CompiledEngine::IntervalPosition& pos = g.position[d];
       pos.width = width;
-      g.tuples *= width;
       std::vector<int> interval_begin;  // per interval: entry begin, or -1 (more than W entries)
       for (std::vector<IntervalEntry>& entries : position_entries[static_cast<std::size_t>(d)]) {
         if (static_cast<int>(entries.size()) > width) {
@@ -1586,24 +1585,6 @@ inline void GridRules(const int* size, const int* const* lists, const int* tuple
   *fired = n;
 }
 
-// The whole evaluation of an interval-grid engine (see IntervalGrid): the
-// reference's steps with everything that cannot change the result left
-// out. 1. per position, the input (lock-range), its interval (bucket
-// lookup) and the values of that interval's W entries (non-zero terms,
-// then zero padding); 2. the W^L tuples of those entries, position 0
-// slowest (unrolled), each folded in proposition order (the reference's
-// left-deep fold, the same operands in the same order; fl::Op::min written
-// out, no NaN can occur) into degree = weight * fold, which fires when
-// IsGt(degree, 0), i.e. degree >= 1e-6; 3. the sums sum += w z, weights += w
-// over the fired rules in rule order, as the reference: in_order (tuple
-// order is rule order, and entries are in list order): straight through
-// the tuples, a rule that does not fire adding w = +-0 (w z = +-0, and
-// adding +-0 to a sum that is not -0, as these never are, changes no bit);
-// otherwise: the fired rules as a bit set, visited in ascending order;
-// 4. the outputs as the general step 4. A tuple with a zero proposition
-// (a term left out, or padding) cannot fire (see GridWork), so leaving it
-// out is exact. Returns false, having written nothing, on a non-finite
-// input or an interval with more entries than W.
 // The interval grid's K running sums sum_k += w z_k, as packed pairs where
 // SSE2 is available (each lane is the scalar IEEE operation, so the bits
 // are the same; the constant rows are padded to an even stride with 0).
@@ -1655,10 +1636,12 @@ struct TskSums {
 #endif
 };
 
+// Step 2 and (in order) 3 of RunIntervalGrid: position D's W entries,
+// each extending the fold `head` and tuple index of positions < D.
 template <int D, int L, int W, int K, bool kProduct, bool kInOrder, typename Tables>
 inline void IntervalTuples(const double (&value)[L][IntervalRowWidth(W)], const int (&offset)[L][W], double head,
-                           int tuple,
-                           const Tables& tables, TskSums<K>& sums, double& wts, double* degree, std::uint64_t& fired) {
+                           int tuple, const Tables& tables, TskSums<K>& sums, double& wts, double* degree,
+                           std::uint64_t& fired) {
   for (int m = 0; m < W; ++m) {
     const double v = value[D][m];
     const double fold = D == 0 ? v : (kProduct ? head * v : (head < v ? head : v));
@@ -1666,7 +1649,8 @@ inline void IntervalTuples(const double (&value)[L][IntervalRowWidth(W)], const 
     if constexpr (D + 1 < L) {
       IntervalTuples<D + 1, L, W, K, kProduct, kInOrder>(value, offset, fold, t, tables, sums, wts, degree, fired);
     } else {
-      // A weight of 1: 1 * d == d exactly (a tuple with padding has weight 0).
+      // A weight of 1: 1 * d == d exactly. A tuple with padding (weight 0,
+      // constants 0) has a fold of +-0 (product) or <= 0 (minimum): it never fires.
       const double dr = tables.unit_weights ? fold : tables.tuple_weights[t] * fold;
       if (kInOrder) {
         wts += sums.AddIfFires(dr, tables.tuple_constants + t * TskSums<K>::kStride);
@@ -1786,6 +1770,24 @@ void CompiledEngine::RunUniform(const CompiledEngine& ce, const Block& block, Sc
   }
 }
 
+// The whole evaluation of an interval-grid engine (see IntervalGrid): the
+// reference's steps with everything that cannot change the result left
+// out. 1. per position, the input (lock-range), its interval (bucket
+// lookup) and the values of that interval's W entries (non-zero terms,
+// then zero padding); 2. the W^L tuples of those entries, position 0
+// slowest (unrolled), each folded in proposition order (the reference's
+// left-deep fold, the same operands in the same order; fl::Op::min written
+// out, no NaN can occur) into degree = weight * fold, which fires when
+// IsGt(degree, 0), i.e. degree >= 1e-6; 3. the sums sum += w z, weights += w
+// over the fired rules in rule order, as the reference: in_order (tuple
+// order is rule order, and entries are in list order): straight through
+// the tuples, a rule that does not fire adding w = +-0 (w z = +-0, and
+// adding +-0 to a sum that is not -0, as these never are, changes no bit);
+// otherwise: the fired rules as a bit set, visited in ascending order;
+// 4. the outputs as the general step 4. A tuple with a zero proposition
+// (a term left out, or padding) cannot fire (see GridWork), so leaving it
+// out is exact. A non-finite input or an interval with more entries than
+// W hands the row, with nothing written yet, to EvaluateGeneral.
 template <int L, int K, int W, bool kProduct, bool kInOrder>
 void CompiledEngine::RunIntervalGrid(const CompiledEngine& ce, const double* inputs, Scratch& s, double* outputs) {
   const IntervalGrid& g = ce.interval_grid_;

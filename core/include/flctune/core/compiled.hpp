@@ -354,7 +354,8 @@ class CompiledEngine {
   struct IntervalEntry {
     double value = 0.0;                   // the constant branch's value (h * 1.0), else 0
     double h = 0.0, p = 0.0, den = 1.0;   // the linear branch (h = 0, p = 0, den = 1 for a constant)
-    int offset = 0;                       // list index j_d times the position's tuple stride; padding: `pad_offset`
+    int offset = 0;                       // list index j_d times the position's tuple stride; padding: R,
+                                          // more than any real tuple (such tuples map to the trash rule)
     int clip = 0;                         // 1: h * Min(1, (x - p) / den) (Trapezoid a..b)
   };
   struct IntervalPosition {
@@ -363,7 +364,7 @@ class CompiledEngine {
     double minimum = 0.0, maximum = 1.0;  // the input's range (lock-range)
     // Bucket b = clamp(trunc((x - origin) * scale), 0, last) is monotone in
     // x; the record of bucket b holds its (<= 2, +inf padded) cuts and the
-    // entry begin of each interval it meets: begin[#{its cuts <= x}].
+    // row code of each interval it meets: begin[#{its cuts <= x}].
     double origin = 0.0, scale = 0.0, last = 0.0;
     int bucket_begin = 0;                 // into interval_buckets_
     int width = 0;                        // entries per interval (the same W for every position); an
@@ -380,7 +381,6 @@ class CompiledEngine {
     IntervalPosition position[4];
     IntervalOutput outputs[4];            // conclusion k's output
     int rules = 0;                        // R; rule R is the "trash" rule of padded tuples (weight 0, constants 0)
-    int tuples = 1;                       // width^L: tuples visited per evaluation
     bool lock_inputs = false;             // an input has lock-range
     bool track_previous = false;          // an output has lock-previous: keep Scratch::previous_
     bool plain_outputs = false;           // every output WeightedAverage, no lock-range, no lock-previous
