@@ -585,6 +585,39 @@ TEST(CompiledEngine, IntervalGridRunsThePaperBlocksBitForBit) {
   EXPECT_FALSE(Compile(full).uses_interval_grid());  // three blocks: the general path
 }
 
+// The interval grid engine keeps the contract: const, shared between
+// threads, every thread with its own Scratch, the same bits as serially.
+TEST(CompiledEngine, IntervalGridIsShareableBetweenThreads) {
+  GridConfig c;
+  c.inputs = 3;
+  c.lock = true;  // lock-previous: state in the Scratch
+  c.shuffle = true;
+  const Engine engine = MustRead(GridFll(c));
+  const CompiledEngine compiled = Compile(engine);
+  ASSERT_TRUE(compiled.uses_interval_grid());
+  auto run = [&](std::uint64_t seed, std::vector<double>* result) {
+    Scratch s = compiled.MakeScratch();
+    Stream rng(StreamKey{seed, Purpose::kGeneric, 0, 0, 0});
+    std::vector<double> out(static_cast<std::size_t>(compiled.output_count()));
+    for (int i = 0; i < 5000; ++i) {
+      const std::vector<double> in = EdgeRow(engine, rng);
+      compiled.Evaluate(in.data(), s, out.data());
+      result->insert(result->end(), out.begin(), out.end());
+    }
+  };
+  std::vector<double> serial_a, serial_b, threaded_a, threaded_b;
+  run(3, &serial_a);
+  run(4, &serial_b);
+  std::thread ta(run, 3, &threaded_a), tb(run, 4, &threaded_b);
+  ta.join();
+  tb.join();
+  ASSERT_EQ(serial_a.size(), threaded_a.size());
+  for (std::size_t i = 0; i < serial_a.size(); ++i) {
+    ASSERT_TRUE(SameBits(serial_a[i], threaded_a[i])) << i;
+    ASSERT_TRUE(SameBits(serial_b[i], threaded_b[i])) << i;
+  }
+}
+
 // What the interval grid does not cover stays on the general path (and
 // still agrees with the reference).
 TEST(CompiledEngine, IntervalGridLeavesOtherEnginesToTheGeneralPath) {
