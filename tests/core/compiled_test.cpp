@@ -402,6 +402,7 @@ struct GridConfig {
   bool close = false;            // two breakpoints 5e-7 apart (within the tolerance)
   bool reversed = false;         // rules name the inputs last first
   bool lock = false;             // lock-range on inputs and outputs, lock-previous, default nan
+  bool gaps = false;             // narrow terms: some inputs fire no rule (default or previous value)
   std::uint64_t seed = 1;
 };
 
@@ -419,7 +420,11 @@ std::string GridFll(const GridConfig& c) {
     auto height = [&]() { return c.heights ? " " + std::to_string(0.25 + 0.75 * rng.Uniform()) : std::string(); };
     for (int j = 0; j < c.terms; ++j) {
       const int span = c.overlap ? 2 : 1;
-      const double lo = j - span >= 0 ? b[j - span] : b[0] - 1.0, hi = j + span < c.terms ? b[j + span] : b[j] + 1.0;
+      double lo = j - span >= 0 ? b[j - span] : b[0] - 1.0, hi = j + span < c.terms ? b[j + span] : b[j] + 1.0;
+      if (c.gaps) {
+        lo = b[j] - 0.25 * (10.0 / c.terms);
+        hi = b[j] + 0.25 * (10.0 / c.terms);
+      }
       f << "  term: t" << j << " ";
       if (j == 0) {
         if (c.trapezoids) f << "Trapezoid -1 -0.5 " << b[0] << " " << hi;
@@ -439,7 +444,9 @@ std::string GridFll(const GridConfig& c) {
     f << "OutputVariable: y" << o << "\n  enabled: true\n  range: -1 1\n  lock-range: " << (c.lock ? "true" : "false")
       << "\n  aggregation: none\n  defuzzifier: " << c.defuzzifier << "\n  default: " << (c.lock ? "nan" : "0.125")
       << "\n  lock-previous: " << (c.lock ? "true" : "false") << "\n";
-    for (int k = 0; k < 5; ++k) f << "  term: c" << k << " Constant " << (k == 0 ? 0.0 : rng.Uniform(-1.5, 1.5)) << "\n";
+    // c0 is a zero (-0 for odd seeds: its products are -0, as the reference's).
+    const double zero = c.seed % 2 == 1 ? -0.0 : 0.0;
+    for (int k = 0; k < 5; ++k) f << "  term: c" << k << " Constant " << (k == 0 ? zero : rng.Uniform(-1.5, 1.5)) << "\n";
   }
   f << "RuleBlock: rules\n  enabled: true\n  conjunction: " << c.conjunction
     << "\n  disjunction: Maximum\n  implication: none\n  activation: General\n";
@@ -516,6 +523,14 @@ TEST(CompiledEngine, IntervalGridMatchesReferenceOnGridEngines) {
     c.shuffle = true;
     c.seed = 90;
     ExpectIntervalGridMatches(c, std::string(conjunction) + " lock-range, lock-previous, Automatic");
+    c.gaps = true;
+    c.seed = 91;
+    ExpectIntervalGridMatches(c, std::string(conjunction) + " gaps, lock-previous");
+    c = GridConfig();
+    c.conjunction = conjunction;
+    c.gaps = true;
+    c.seed = 93;
+    ExpectIntervalGridMatches(c, std::string(conjunction) + " gaps, default value");
   }
 }
 
@@ -568,6 +583,39 @@ TEST(CompiledEngine, IntervalGridRunsThePaperBlocksBitForBit) {
     ExpectSameOutputs(e, std::string(name) + " (edge rows)", 43, 5000, EdgeRow);
   }
   EXPECT_FALSE(Compile(full).uses_interval_grid());  // three blocks: the general path
+}
+
+// The interval grid engine keeps the contract: const, shared between
+// threads, every thread with its own Scratch, the same bits as serially.
+TEST(CompiledEngine, IntervalGridIsShareableBetweenThreads) {
+  GridConfig c;
+  c.inputs = 3;
+  c.lock = true;  // lock-previous: state in the Scratch
+  c.shuffle = true;
+  const Engine engine = MustRead(GridFll(c));
+  const CompiledEngine compiled = Compile(engine);
+  ASSERT_TRUE(compiled.uses_interval_grid());
+  auto run = [&](std::uint64_t seed, std::vector<double>* result) {
+    Scratch s = compiled.MakeScratch();
+    Stream rng(StreamKey{seed, Purpose::kGeneric, 0, 0, 0});
+    std::vector<double> out(static_cast<std::size_t>(compiled.output_count()));
+    for (int i = 0; i < 5000; ++i) {
+      const std::vector<double> in = EdgeRow(engine, rng);
+      compiled.Evaluate(in.data(), s, out.data());
+      result->insert(result->end(), out.begin(), out.end());
+    }
+  };
+  std::vector<double> serial_a, serial_b, threaded_a, threaded_b;
+  run(3, &serial_a);
+  run(4, &serial_b);
+  std::thread ta(run, 3, &threaded_a), tb(run, 4, &threaded_b);
+  ta.join();
+  tb.join();
+  ASSERT_EQ(serial_a.size(), threaded_a.size());
+  for (std::size_t i = 0; i < serial_a.size(); ++i) {
+    ASSERT_TRUE(SameBits(serial_a[i], threaded_a[i])) << i;
+    ASSERT_TRUE(SameBits(serial_b[i], threaded_b[i])) << i;
+  }
 }
 
 // What the interval grid does not cover stays on the general path (and

@@ -71,6 +71,33 @@
 //     only over its support (where its row is not +0), with plain
 //     comparisons (vectorised), and Centroid sums only the samples that can
 //     be non-zero (a +0 sample adds nothing).
+//   - The "interval grid" engine replaces all of Evaluate for the paper's
+//     shape (uses_interval_grid() tells): exactly one enabled rule block,
+//     uniform (above), concluding every output (zero-order TSK, weighted
+//     average or sum, any lock-range/lock-previous/default); proposition d
+//     of every rule names an unhedged term of the same input variable; the
+//     rules are every tuple of those terms exactly once (in tuple order
+//     with <= 4096 rules, or in any order with < 64); the terms are
+//     Triangles, Trapezoids or Ramps with finite parameters; at most 4
+//     terms non-zero at once away from breakpoints. Compile cuts each
+//     input's line at the thresholds lo(p), next(hi(p)) of every breakpoint
+//     (above): between two cuts every branch of every Membership is fixed,
+//     so each interval stores only its non-zero terms as value + (h (x - p))
+//     / den (the branch's own expression: the same double; a Trapezoid's
+//     rising edge as h Min(1, (x - p) / den)), padded with zero entries to a
+//     common width W; Compile checks every interval against Membership at
+//     sampled points. Per evaluation: each input's interval by a bucket
+//     table (a monotone bucket index, then at most two exact comparisons),
+//     the W values (two per packed instruction, lane-wise the scalar IEEE
+//     operations), the W^L tuples folded in proposition order (a tuple with
+//     a zero proposition never fires: product +-0 or NaN, minimum <= 0, so
+//     padding and absent terms are skipped exactly), and sum += w z,
+//     weights += w over the fired rules in rule order: in tuple order a
+//     rule that does not fire adds w = +0, which leaves a sum that is never
+//     -0 unchanged; otherwise the fired rules are a 64-bit set visited in
+//     ascending order. One division per pair of outputs. A NaN or infinite
+//     input, or an interval within a few 1e-6 of several breakpoints that
+//     holds more than W terms, is evaluated by the general path instead.
 
 // Agreement with the reference evaluator: bit-identical outputs. Both call
 // the same Membership/Apply/ApplyHedge functions (membership.hpp, norms.hpp)
@@ -113,7 +140,7 @@ class Scratch {
   std::vector<double> input_values_;    // per input, after lock-range
   std::vector<double> slots_;           // memberships of every input term, then hedged/constant slots
   std::vector<double> stack_;           // postfix evaluation stack
-  std::vector<double> rule_degrees_;    // per rule (all blocks)
+  std::vector<double> rule_degrees_;    // per rule (all blocks), + 1 (the interval grid's trash rule)
   std::vector<int> rule_order_;         // Highest/Lowest: rules sorted by degree
   std::vector<int> activated_term_;     // per output segment: activated term (local index)
   std::vector<double> activated_degree_;
@@ -327,7 +354,8 @@ class CompiledEngine {
   struct IntervalEntry {
     double value = 0.0;                   // the constant branch's value (h * 1.0), else 0
     double h = 0.0, p = 0.0, den = 1.0;   // the linear branch (h = 0, p = 0, den = 1 for a constant)
-    int offset = 0;                       // list index j_d times the position's tuple stride; padding: `pad_offset`
+    int offset = 0;                       // list index j_d times the position's tuple stride; padding: R,
+                                          // more than any real tuple (such tuples map to the trash rule)
     int clip = 0;                         // 1: h * Min(1, (x - p) / den) (Trapezoid a..b)
   };
   struct IntervalPosition {
@@ -336,7 +364,7 @@ class CompiledEngine {
     double minimum = 0.0, maximum = 1.0;  // the input's range (lock-range)
     // Bucket b = clamp(trunc((x - origin) * scale), 0, last) is monotone in
     // x; the record of bucket b holds its (<= 2, +inf padded) cuts and the
-    // entry begin of each interval it meets: begin[#{its cuts <= x}].
+    // row code of each interval it meets: begin[#{its cuts <= x}].
     double origin = 0.0, scale = 0.0, last = 0.0;
     int bucket_begin = 0;                 // into interval_buckets_
     int width = 0;                        // entries per interval (the same W for every position); an
@@ -353,7 +381,6 @@ class CompiledEngine {
     IntervalPosition position[4];
     IntervalOutput outputs[4];            // conclusion k's output
     int rules = 0;                        // R; rule R is the "trash" rule of padded tuples (weight 0, constants 0)
-    int tuples = 1;                       // width^L: tuples visited per evaluation
     bool lock_inputs = false;             // an input has lock-range
     bool track_previous = false;          // an output has lock-previous: keep Scratch::previous_
     bool plain_outputs = false;           // every output WeightedAverage, no lock-range, no lock-previous
