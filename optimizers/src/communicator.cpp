@@ -39,6 +39,11 @@ void TimedCommunicator::Broadcast(std::vector<double>& data, int root) {
 std::vector<std::vector<double>> TimedCommunicator::Gather(const std::vector<double>& mine, int root) {
   return Time(mine.size(), [&] { return inner_.Gather(mine, root); });
 }
+std::vector<std::vector<double>> TimedCommunicator::AllToAll(const std::vector<std::vector<double>>& to) {
+  std::size_t payload = 0;
+  for (const auto& v : to) payload += v.size();
+  return Time(payload, [&] { return inner_.AllToAll(to); });
+}
 bool TimedCommunicator::AnyOf(bool mine) {
   return Time(1, [&] { return inner_.AnyOf(mine); });
 }
@@ -127,6 +132,31 @@ class MpiCommunicator final : public Communicator {
       out.emplace_back(begin, begin + counts[static_cast<std::size_t>(r)]);
     }
     return out;
+  }
+  std::vector<std::vector<double>> AllToAll(const std::vector<std::vector<double>>& to) override {
+    if (static_cast<int>(to.size()) != size_) throw std::invalid_argument("AllToAll: one block per rank expected");
+    std::vector<int> send_counts(static_cast<std::size_t>(size_)), recv_counts(static_cast<std::size_t>(size_));
+    for (int r = 0; r < size_; ++r) send_counts[static_cast<std::size_t>(r)] = static_cast<int>(to[static_cast<std::size_t>(r)].size());
+    Check(MPI_Alltoall(send_counts.data(), 1, MPI_INT, recv_counts.data(), 1, MPI_INT, comm_), "MPI_Alltoall");
+    std::vector<int> send_offsets(static_cast<std::size_t>(size_)), recv_offsets(static_cast<std::size_t>(size_));
+    std::vector<double> send, recv;
+    int recv_total = 0;
+    for (int r = 0; r < size_; ++r) {
+      send_offsets[static_cast<std::size_t>(r)] = static_cast<int>(send.size());
+      send.insert(send.end(), to[static_cast<std::size_t>(r)].begin(), to[static_cast<std::size_t>(r)].end());
+      recv_offsets[static_cast<std::size_t>(r)] = recv_total;
+      recv_total += recv_counts[static_cast<std::size_t>(r)];
+    }
+    recv.resize(static_cast<std::size_t>(recv_total));
+    Check(MPI_Alltoallv(send.data(), send_counts.data(), send_offsets.data(), MPI_DOUBLE, recv.data(), recv_counts.data(),
+                        recv_offsets.data(), MPI_DOUBLE, comm_),
+          "MPI_Alltoallv");
+    std::vector<std::vector<double>> from;
+    for (int r = 0; r < size_; ++r) {
+      const auto begin = recv.begin() + recv_offsets[static_cast<std::size_t>(r)];
+      from.emplace_back(begin, begin + recv_counts[static_cast<std::size_t>(r)]);
+    }
+    return from;
   }
   bool AnyOf(bool mine) override {
     int in = mine ? 1 : 0, out = 0;

@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <cstdio>
 #include <limits>
+#include <memory>
+#include <stdexcept>
 #include <tuple>
 
 #include "flctune/base/random.hpp"
@@ -85,6 +87,83 @@ MigrationReport Migrate(State& state, const IslandOptions& o, Communicator& comm
   return report;
 }
 
+// Every island's population batch of a generation, evaluated together and
+// spread evenly over the ranks: genome p of island i is evaluated by rank
+// (i + p) % N, so each rank gets 1/N of every island's genomes and an
+// island whose genomes are slow to evaluate (long episodes) slows every rank
+// a little instead of one rank a lot. Values are pure functions of (genome,
+// generation, index), so where a genome is evaluated never changes it: the
+// run is the same as with every island evaluating its own batch.
+// Other batch kinds (refinements) are evaluated by their own island.
+struct Pooled {
+  struct Shared {
+    Problem local;
+    Communicator* comm;
+  };
+  std::shared_ptr<Shared> shared;
+
+  Bounds bounds() const { return shared->local.bounds(); }
+  std::vector<double> fitness(const Batch& genomes, const BatchContext& context) const {
+    Problem& local = shared->local;
+    Communicator& comm = *shared->comm;
+    if (context.kind != BatchKind::kPopulation || comm.size() == 1) return local.Evaluate(genomes, context);
+    const int n_ranks = comm.size(), me = comm.rank();
+    const std::size_t n = local.dimension();
+    // Batch sizes and generations of all islands.
+    const std::vector<double> heads =
+        comm.AllGather({static_cast<double>(genomes.size()), static_cast<double>(context.generation)});
+    std::size_t widest = 0;
+    for (int r = 0; r < n_ranks; ++r) {
+      widest = std::max(widest, static_cast<std::size_t>(heads[static_cast<std::size_t>(2 * r)]));
+      if (heads[static_cast<std::size_t>(2 * r + 1)] != static_cast<double>(context.generation)) {
+        throw std::logic_error("islands: population batches of different generations met (the islands are out of step)");
+      }
+    }
+    // Everyone's genomes with their indices: [index, x...] per row, padded to `widest` rows.
+    std::vector<double> mine(widest * (n + 1), 0.0);
+    for (std::size_t p = 0; p < genomes.size(); ++p) {
+      mine[p * (n + 1)] = static_cast<double>(context.IndexOf(p));
+      std::copy(genomes[p].begin(), genomes[p].end(), mine.begin() + static_cast<std::ptrdiff_t>(p * (n + 1) + 1));
+    }
+    const std::vector<double> all = comm.AllGather(mine);
+    // My share, island by island, in genome order.
+    Batch share;
+    BatchContext share_context;
+    share_context.generation = context.generation;
+    share_context.kind = context.kind;
+    std::vector<std::size_t> share_count(static_cast<std::size_t>(n_ranks), 0);
+    for (int i = 0; i < n_ranks; ++i) {
+      const std::size_t size_i = static_cast<std::size_t>(heads[static_cast<std::size_t>(2 * i)]);
+      for (std::size_t p = 0; p < size_i; ++p) {
+        if (static_cast<int>((static_cast<std::size_t>(i) + p) % static_cast<std::size_t>(n_ranks)) != me) continue;
+        const auto row = all.begin() + static_cast<std::ptrdiff_t>((static_cast<std::size_t>(i) * widest + p) * (n + 1));
+        share_context.index.push_back(static_cast<std::uint64_t>(row[0]));
+        share.emplace_back(row + 1, row + 1 + static_cast<std::ptrdiff_t>(n));
+        ++share_count[static_cast<std::size_t>(i)];
+      }
+    }
+    const std::vector<double> values = share.empty() ? std::vector<double>{} : local.Evaluate(share, share_context);
+    // Back to the owners: values for island i go to rank i.
+    std::vector<std::vector<double>> to(static_cast<std::size_t>(n_ranks));
+    std::size_t k = 0;
+    for (int i = 0; i < n_ranks; ++i) {
+      to[static_cast<std::size_t>(i)].assign(values.begin() + static_cast<std::ptrdiff_t>(k),
+                                             values.begin() + static_cast<std::ptrdiff_t>(k + share_count[static_cast<std::size_t>(i)]));
+      k += share_count[static_cast<std::size_t>(i)];
+    }
+    const std::vector<std::vector<double>> from = comm.AllToAll(to);
+    // Rank s evaluated my genomes p with (me + p) % N == s, in p order.
+    std::vector<double> f(genomes.size());
+    std::vector<std::size_t> next(static_cast<std::size_t>(n_ranks), 0);
+    for (std::size_t p = 0; p < genomes.size(); ++p) {
+      const std::size_t s = (static_cast<std::size_t>(me) + p) % static_cast<std::size_t>(n_ranks);
+      if (next[s] >= from[s].size()) throw std::runtime_error("islands: a rank returned too few values");
+      f[p] = from[s][next[s]++];
+    }
+    return f;
+  }
+};
+
 template <class State>
 Summary Island(Problem& problem, State& state, const MemeticOptions& options, const IslandOptions& islands,
                Communicator& comm, const IslandObserver& observer) {
@@ -120,7 +199,9 @@ Summary Island(Problem& problem, State& state, const MemeticOptions& options, co
       return observer(record, last_migration ? &*last_migration : nullptr);
     };
   }
-  Summary summary = internal::OptimizeWithHooks(problem, state, options, per_generation, hooks);
+  Problem pooled(Pooled{std::make_shared<Pooled::Shared>(Pooled::Shared{problem, &comm})}, problem.name());
+  pooled.set_threads(problem.threads());
+  Summary summary = internal::OptimizeWithHooks(pooled, state, options, per_generation, hooks);
   if (summary.termination == Termination::kFailure && summary.message.rfind("exception: ", 0) == 0 && comm.size() > 1) {
     // Failed inside the run (an exception on this island only): the other
     // islands wait in a collective and would never learn of it.

@@ -12,6 +12,7 @@
 // single-process result bit for bit; bad options are rejected.
 #include <gtest/gtest.h>
 
+#include <atomic>
 #include <condition_variable>
 #include <cmath>
 #include <functional>
@@ -65,6 +66,25 @@ class ThreadRanks {
       if (rank_ == root) out = w_.slots_;
       w_.Wait();
       return out;
+    }
+    std::vector<std::vector<double>> AllToAll(const std::vector<std::vector<double>>& to) override {
+      // My slot holds [length_0, block_0..., length_1, block_1, ...]; read my block from everyone's.
+      std::vector<double> flat;
+      for (const auto& block : to) {
+        flat.push_back(static_cast<double>(block.size()));
+        flat.insert(flat.end(), block.begin(), block.end());
+      }
+      Put(flat);
+      std::vector<std::vector<double>> from;
+      for (const auto& slot : w_.slots_) {
+        std::size_t at = 0;
+        for (int d = 0; d < rank_; ++d) at += 1 + static_cast<std::size_t>(slot[at]);
+        const std::size_t length = static_cast<std::size_t>(slot[at]);
+        from.emplace_back(slot.begin() + static_cast<std::ptrdiff_t>(at + 1),
+                          slot.begin() + static_cast<std::ptrdiff_t>(at + 1 + length));
+      }
+      w_.Wait();
+      return from;
     }
     bool AnyOf(bool mine) override {
       bool any = false;
@@ -233,6 +253,49 @@ TEST(Islands, RingMigratesTheBestAtFixedGenerationsAndIsRepeatable) {
   // Islands start differently (their own seeds); by the last migration
   // they may well share the champion.
   EXPECT_NE(a[0].summary.history.front().best_f, a[1].summary.history.front().best_f);
+}
+
+TEST(Islands, PopulationBatchesAreSpreadEvenlyOverTheRanks) {
+  // Islands of unequal populations (12, 6, 6): evaluated alone, rank 0
+  // would do 132 evaluations and ranks 1 and 2 54 each; pooled (genome p of
+  // island i on rank (i + p) % 3) every rank does 80. Every individual's
+  // stored fitness must still be its own genome's value (values went back
+  // to the right island and slot).
+  struct Counting {
+    TestFunction f;
+    std::atomic<long>* count;
+    Bounds bounds() const { return f.bounds(); }
+    double evaluate(const Genome& x) const {
+      ++*count;
+      return f.evaluate(x);
+    }
+  };
+  constexpr int kIslands = 3;
+  const TestFunction rastrigin = TestFunction::Make(TestFunctionKind::kRastrigin, 6);
+  std::vector<std::atomic<long>> counts(kIslands);
+  std::vector<nlohmann::json> states(kIslands);
+  ThreadRanks world(kIslands);
+  IslandOptions isl;
+  isl.migration_interval = 4;
+  world.Run([&](Communicator& comm) {
+    const int r = comm.rank();
+    Problem p(Counting{rastrigin, &counts[static_cast<std::size_t>(r)]});
+    p.set_threads(1);
+    MemeticOptions mine = ForIsland(Ga(), r);
+    mine.ga.population_size = r == 0 ? 12 : 6;
+    mine.ga.cull_fraction = 0.0;
+    GaState state = GaState::Start(p.bounds(), mine.ga);
+    RunIsland(p, state, mine, isl, comm);
+    states[static_cast<std::size_t>(r)] = state.ToJson();
+  });
+  for (int r = 0; r < kIslands; ++r) EXPECT_EQ(counts[static_cast<std::size_t>(r)].load(), 80) << "rank " << r;
+  for (int r = 0; r < kIslands; ++r) {
+    const GaState s = GaState::FromJson(states[static_cast<std::size_t>(r)]);
+    ASSERT_EQ(s.population().size(), r == 0 ? 12u : 6u);
+    for (std::size_t k = 0; k < s.population().size(); ++k) {
+      EXPECT_EQ(s.fitness()[k], rastrigin.evaluate(s.population()[k])) << "island " << r << ", individual " << k;
+    }
+  }
 }
 
 TEST(Islands, MigrantsReplaceOnlyWorseIndividuals) {

@@ -45,6 +45,9 @@ class Communicator {
   // On `root`: every rank's `mine` (lengths may differ), in rank order. On
   // the other ranks: empty.
   virtual std::vector<std::vector<double>> Gather(const std::vector<double>& mine, int root) = 0;
+  // Personalised exchange: `to[d]` (any length) goes to rank d (to.size()
+  // == size()); returns what every rank s sent to this one, in rank order.
+  virtual std::vector<std::vector<double>> AllToAll(const std::vector<std::vector<double>>& to) = 0;
   // True on every rank when `mine` is true on at least one rank.
   virtual bool AnyOf(bool mine) = 0;
   virtual void Barrier() = 0;
@@ -63,6 +66,7 @@ class SingleProcess final : public Communicator {
   std::vector<double> ShiftRing(const std::vector<double>& to_next) override { return to_next; }
   void Broadcast(std::vector<double>&, int) override {}
   std::vector<std::vector<double>> Gather(const std::vector<double>& mine, int) override { return {mine}; }
+  std::vector<std::vector<double>> AllToAll(const std::vector<std::vector<double>>& to) override { return to; }
   bool AnyOf(bool mine) override { return mine; }
   void Barrier() override {}
   [[noreturn]] void Abort(int code) override;
@@ -80,6 +84,7 @@ class TimedCommunicator final : public Communicator {
   std::vector<double> ShiftRing(const std::vector<double>& to_next) override;
   void Broadcast(std::vector<double>& data, int root) override;
   std::vector<std::vector<double>> Gather(const std::vector<double>& mine, int root) override;
+  std::vector<std::vector<double>> AllToAll(const std::vector<std::vector<double>>& to) override;
   bool AnyOf(bool mine) override;
   void Barrier() override;
   [[noreturn]] void Abort(int code) override;
