@@ -13,6 +13,13 @@
 //                      (ties: lower island first)
 //     each received genome, best first, replaces the island's current worst
 //     individual if it is better (Inject): no evaluation is spent;
+//   each generation's population batches of all islands are evaluated
+//   together: genome p of island i on rank (i + p) % N, the values sent back
+//   to their island (load balance: an island whose genomes are slow to
+//   evaluate spreads its cost over every rank instead of holding all ranks
+//   up at the next collective; values are pure functions of (genome,
+//   generation, index), so placement never changes a result); refinement
+//   batches are evaluated by their own island;
 //   every stopping rule and observer stop is agreed collectively: the run of
 //   every island ends after the same generation, with the termination of the
 //   lowest-numbered island that wanted to stop (islands stop together, so
@@ -34,8 +41,10 @@
 //
 // Cost per migration: ring = 2 messages per island of m * (n + 1) doubles
 // (n = genome length; 8 bytes each); fully connected = one allgather of
-// N * m * (n + 1) doubles. Plus two 1-double allgathers per generation for
-// the stop agreement.
+// N * m * (n + 1) doubles. Per generation: two 1-double allgathers for the
+// stop agreement, and for the pooled evaluation an allgather of every
+// island's batch (B * (n + 1) doubles per island) and an all-to-all of the
+// values (B doubles per island).
 //
 // Errors: every rank must call RunIsland with the same options and problem
 // dimension. An island whose evaluation throws cannot tell the others, which
