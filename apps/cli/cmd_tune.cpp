@@ -11,7 +11,10 @@
 //
 // Everything is checked before anything is written (campaign_config.hpp);
 // a bad campaign exits 1 with "file:line: key: message". Ctrl-C (SIGINT) or
-// SIGTERM finishes the current generation, writes the checkpoint and exits 1;
+// SIGTERM finishes the current generation, writes the checkpoint and exits 1
+// (under mpirun, Ctrl-C ends the whole job instead: mpirun follows the
+// forwarded SIGINT with SIGTERM and SIGKILL; the last completed generation's
+// checkpoint resumes it);
 // `--resume` continues to the same result. A progress line is drawn on a
 // terminal only (stderr is a TTY); nothing when piped.
 #include <unistd.h>
@@ -35,13 +38,18 @@ namespace {
 
 std::atomic<bool> g_stop{false};
 
+// False on MPI ranks other than 0: one rank says it, all of them stop.
+bool g_announce_stop = true;
+
 extern "C" void OnStopSignal(int) {
   // Async-signal-safe: an atomic store and write(2). A second signal kills
   // the process the default way.
   g_stop.store(true);
   static const char kMessage[] = "\nflctune: stopping after this generation (checkpoint follows); press Ctrl-C again to abort\n";
-  const ssize_t ignored = ::write(STDERR_FILENO, kMessage, sizeof kMessage - 1);
-  (void)ignored;
+  if (g_announce_stop) {
+    const ssize_t ignored = ::write(STDERR_FILENO, kMessage, sizeof kMessage - 1);
+    (void)ignored;
+  }
   std::signal(SIGINT, SIG_DFL);
   std::signal(SIGTERM, SIG_DFL);
 }
@@ -109,6 +117,7 @@ void RunTune(const TuneArgs& a, const CLI::App& cmd) {
     comm = session->World();
   }
   const bool rank0 = !comm || comm->rank() == 0;
+  g_announce_stop = rank0;
 
   apps::TuneOptions to;
   to.out_dir = a.out.empty() ? "runs/" + config.name : a.out;
@@ -163,8 +172,26 @@ void RunTune(const TuneArgs& a, const CLI::App& cmd) {
   std::signal(SIGINT, SIG_DFL);
   std::signal(SIGTERM, SIG_DFL);
   if (tty) std::fprintf(stderr, "\r\033[K");
-  if (r.writer) PrintResult(a, r);
-  else if (r.status == apps::TuneStatus::kInterrupted) throw QuietExit{};
+  if (!comm) {
+    PrintResult(a, r);
+    return;
+  }
+  // Rank 0 reports (an interruption is reported as an error) before any rank
+  // exits: mpirun ends the job at the first non-zero exit, which could cut
+  // rank 0's message short.
+  std::string error;
+  if (r.writer) {
+    try {
+      PrintResult(a, r);
+    } catch (const std::exception& e) {
+      error = e.what();
+      std::fprintf(stderr, "flctune: %s\n", e.what());
+    }
+    std::fflush(stdout);
+    std::fflush(stderr);
+  }
+  comm->Barrier();
+  if (!error.empty() || r.status == apps::TuneStatus::kInterrupted) throw QuietExit{};
 }
 
 }  // namespace
