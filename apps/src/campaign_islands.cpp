@@ -103,11 +103,59 @@ TuneResult Run(const CampaignConfig& c, const CampaignInputs& in, const TuneOpti
     book.best_validation = book.template_validation;
   }
 
-  // Each island validates its incumbent; every rank then takes the same best.
+  // Every island's incumbent is validated (unless its cache holds it), the
+  // work pooled like the training batches: rank r runs the validation
+  // scenarios s with s % N == r for every incumbent that needs it, keeping
+  // each scenario's noise key, so each cost is the one a single process
+  // would compute. Every rank then takes the same best over islands.
+  const std::size_t n_validation = in.validation.size();
+  const std::size_t slice = (n_validation + static_cast<std::size_t>(islands) - 1) / static_cast<std::size_t>(islands);
+  std::vector<sim::Scenario> my_scenarios;
+  std::vector<std::uint64_t> my_keys;
+  for (std::size_t s = static_cast<std::size_t>(island); s < n_validation; s += static_cast<std::size_t>(islands)) {
+    my_scenarios.push_back(in.validation[s]);
+    my_keys.push_back(s);
+  }
   auto validate_all = [&](int generation) {
-    const double mine = Validate(objective, in, validation_seed, state->best_x(), cache);
-    std::vector<double> row = {mine, state->best_f()};
-    row.insert(row.end(), state->best_x().begin(), state->best_x().end());
+    const std::vector<double>& x = state->best_x();
+    std::vector<double> request = {x != cache.genome ? 1.0 : 0.0};
+    request.insert(request.end(), x.begin(), x.end());
+    const std::vector<double> requests = comm.AllGather(request);
+    opt::Batch pending;  // incumbents to validate, in island order
+    for (int r = 0; r < islands; ++r) {
+      const auto row = requests.begin() + static_cast<std::ptrdiff_t>(static_cast<std::size_t>(r) * (n + 1));
+      if (row[0] != 0.0) pending.emplace_back(row + 1, row + 1 + static_cast<std::ptrdiff_t>(n));
+    }
+    if (!pending.empty()) {
+      // My costs, padded to `slice` per incumbent so every rank sends the same length.
+      const std::vector<double> mine = my_scenarios.empty()
+                                           ? std::vector<double>{}
+                                           : objective.Costs(pending, my_scenarios, validation_seed, nullptr, my_keys);
+      std::vector<double> padded(pending.size() * slice, kNaN);
+      for (std::size_t j = 0; j < pending.size(); ++j) {
+        std::copy(mine.begin() + static_cast<std::ptrdiff_t>(j * my_scenarios.size()),
+                  mine.begin() + static_cast<std::ptrdiff_t>((j + 1) * my_scenarios.size()),
+                  padded.begin() + static_cast<std::ptrdiff_t>(j * slice));
+      }
+      const std::vector<double> all = comm.AllGather(padded);
+      // Incumbent j's costs in scenario order, aggregated as AggregatedCosts does.
+      std::size_t j = 0;
+      for (int r = 0; r <= island; ++r) {
+        if (requests[static_cast<std::size_t>(r) * (n + 1)] == 0.0) continue;
+        if (r == island) {
+          std::vector<double> row(n_validation);
+          for (std::size_t s = 0; s < n_validation; ++s) {
+            const std::size_t owner = s % static_cast<std::size_t>(islands), k = s / static_cast<std::size_t>(islands);
+            row[s] = all[owner * pending.size() * slice + j * slice + k];
+          }
+          cache.genome = x;
+          cache.cost = AggregateCosts(row, c.fitness.aggregate, c.fitness.cvar_alpha);
+        }
+        ++j;
+      }
+    }
+    std::vector<double> row = {cache.cost, state->best_f()};
+    row.insert(row.end(), x.begin(), x.end());
     const std::vector<double> all = comm.AllGather(row);
     double best = std::numeric_limits<double>::infinity();
     for (int r = 0; r < islands; ++r) {

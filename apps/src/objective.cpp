@@ -100,7 +100,8 @@ std::shared_ptr<const core::NavigationController> NavigationObjective::Controlle
 
 std::vector<double> NavigationObjective::Costs(const opt::Batch& genomes, const std::vector<sim::Scenario>& scenarios,
                                                std::uint64_t noise_seed,
-                                               std::vector<sim::EpisodeResult>* episodes) const {
+                                               std::vector<sim::EpisodeResult>* episodes,
+                                               const std::vector<std::uint64_t>& noise_keys) const {
   const auto t0 = std::chrono::steady_clock::now();
   const ObjectiveSetup& s = *setup_;
   // 1. Decode + compile every genome once (parallel over genomes; each
@@ -135,6 +136,7 @@ std::vector<double> NavigationObjective::Costs(const opt::Batch& genomes, const 
   sim::BatchOptions bo;
   bo.threads = s.threads;
   bo.noise_seed = noise_seed;
+  bo.noise_keys = noise_keys;
   bo.sensor_noise = s.fitness.sensor_noise;
   bo.world = s.world;
   const auto t1 = std::chrono::steady_clock::now();

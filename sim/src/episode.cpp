@@ -195,6 +195,10 @@ std::vector<EpisodeResult> RunBatch(const std::vector<ControllerFactory>& contro
   if (auto err = Validate(episode, sensor)) throw std::invalid_argument(*err);
   if (options.threads < 0) throw std::invalid_argument("BatchOptions::threads = " + std::to_string(options.threads) + "; must be >= 0");
   for (const Scenario& s : scenarios) ValidateScenario(s);
+  if (!options.noise_keys.empty() && options.noise_keys.size() != scenarios.size()) {
+    throw std::invalid_argument("BatchOptions::noise_keys has " + std::to_string(options.noise_keys.size()) +
+                                " keys for " + std::to_string(scenarios.size()) + " scenarios");
+  }
   for (const ControllerFactory& f : controllers) {
     if (!f) throw std::invalid_argument("RunBatch: empty ControllerFactory");
   }
@@ -219,7 +223,7 @@ std::vector<EpisodeResult> RunBatch(const std::vector<ControllerFactory>& contro
       std::unique_ptr<Controller> controller = controllers[c]();
       if (!controller) throw std::invalid_argument("RunBatch: a ControllerFactory returned null");
       EpisodeOptions eo = episode;
-      eo.noise_key = s;
+      eo.noise_key = options.noise_keys.empty() ? s : options.noise_keys[s];
       results[static_cast<std::size_t>(i)] = RunEpisode(scenarios[s], robot, sensor, *controller, eo);
       if (options.progress) {
         std::lock_guard<std::mutex> lock(mu);

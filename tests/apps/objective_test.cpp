@@ -152,6 +152,40 @@ TEST(NavigationObjective, CommonRandomNumbersAndThreadIndependence) {
   EXPECT_GT(one.stats().rollout_s, 0.0);
 }
 
+TEST(NavigationObjective, ASharedOutSubsetWithItsNoiseKeysCostsWhatTheWholeSetCosts) {
+  // The island run splits the validation set over ranks (scenario s on rank
+  // s % N) and passes each scenario's place in the whole set as its noise
+  // key: every cost must equal its entry in the costs of the whole set.
+  const apps::NavigationObjective obj(TinySetup(1));
+  const std::vector<sim::Scenario> all =
+      sim::LoadScenarioSet("room:count=5,seed=21,obstacle_count=6,width_m=5,height_m=5,min_start_goal_distance_m=3,timeout_s=15");
+  const opt::Genome t = obj.setup().codec->template_genome();
+  opt::Genome other = t;
+  for (double& g : other) g = 0.4;
+  const opt::Batch genomes = {t, other};
+  const std::uint64_t seed = 77;
+  const std::vector<double> whole = obj.Costs(genomes, all, seed);
+  for (std::size_t rank = 0; rank < 2; ++rank) {
+    std::vector<sim::Scenario> share;
+    std::vector<std::uint64_t> keys;
+    for (std::size_t s = rank; s < all.size(); s += 2) share.push_back(all[s]), keys.push_back(s);
+    const std::vector<double> part = obj.Costs(genomes, share, seed, nullptr, keys);
+    ASSERT_EQ(part.size(), genomes.size() * share.size());
+    for (std::size_t g = 0; g < genomes.size(); ++g) {
+      for (std::size_t k = 0; k < share.size(); ++k) {
+        EXPECT_EQ(part[g * share.size() + k], whole[g * all.size() + keys[k]]) << "genome " << g << ", scenario " << keys[k];
+      }
+    }
+  }
+  // Without the keys the noise differs (the test would prove little if it did not).
+  std::vector<sim::Scenario> odd = {all[1], all[3]};
+  const std::vector<double> unkeyed = obj.Costs({t}, odd, seed);
+  const std::vector<double> keyed = obj.Costs({t}, odd, seed, nullptr, {1, 3});
+  EXPECT_TRUE(unkeyed != keyed);
+  // One key per scenario.
+  EXPECT_THROW(obj.Costs({t}, odd, seed, nullptr, {1}), std::invalid_argument);
+}
+
 TEST(NavigationObjective, BoundsAreTheUnitBoxOfTheCodec) {
   const apps::NavigationObjective obj(TinySetup(1));
   const opt::Bounds b = obj.bounds();

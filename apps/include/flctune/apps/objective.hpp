@@ -110,8 +110,12 @@ class NavigationObjective {
 
   // Costs of genomes on any scenario set with a given noise seed:
   // costs[i * scenarios.size() + s], episodes likewise (when not null).
+  // `noise_keys` (sim::BatchOptions::noise_keys): the scenarios' episode keys
+  // when they are a share of a larger set, so each cost equals its entry in
+  // the costs of the whole set; empty = the scenario index.
   std::vector<double> Costs(const opt::Batch& genomes, const std::vector<sim::Scenario>& scenarios,
-                            std::uint64_t noise_seed, std::vector<sim::EpisodeResult>* episodes = nullptr) const;
+                            std::uint64_t noise_seed, std::vector<sim::EpisodeResult>* episodes = nullptr,
+                            const std::vector<std::uint64_t>& noise_keys = {}) const;
   // Aggregated cost of each genome on `scenarios` (the fitness's aggregate).
   std::vector<double> AggregatedCosts(const opt::Batch& genomes, const std::vector<sim::Scenario>& scenarios,
                                       std::uint64_t noise_seed) const;

@@ -74,6 +74,11 @@ struct BatchOptions {
   int threads = 0;                 // OpenMP threads; 0 = OpenMP's default
   std::uint64_t noise_seed = 1;    // every episode: noise_key = scenario index (common
                                    // random numbers across controllers)
+  // Episode keys of the scenarios when they are a subset of a larger set
+  // (noise_keys[s] replaces the index s; e.g. a rank's share of a validation
+  // set keeps the noise of each scenario's place in the whole set). Empty =
+  // the index; otherwise one key per scenario.
+  std::vector<std::uint64_t> noise_keys;
   bool sensor_noise = true;
   WorldDef world;
   // Called after each finished episode with (done, total) from a worker
