@@ -59,7 +59,10 @@ nlohmann::json Bookkeeping::ToJson() const {
           {"finished", finished},
           {"log", rows},
           {"island_log", islands},
-          {"migrations", migrated}};
+          {"migrations", migrated},
+          {"champion_f", opt::EncodeDouble(champion_f)},
+          {"champion_island", champion_island},
+          {"archipelago_evaluations", archipelago_evaluations}};
 }
 
 Bookkeeping Bookkeeping::FromJson(const nlohmann::json& j) {
@@ -94,6 +97,9 @@ Bookkeeping Bookkeeping::FromJson(const nlohmann::json& j) {
     row.diversity = opt::DecodeDouble(r.at(6).get<std::string>());
     b.island_log.push_back(row);
   }
+  b.champion_f = opt::DecodeDouble(j.at("champion_f").get<std::string>(), "champion_f");
+  b.champion_island = j.at("champion_island").get<int>();
+  b.archipelago_evaluations = j.at("archipelago_evaluations").get<std::uint64_t>();
   for (const auto& r : j.at("migrations")) {
     MigrationRow row;
     row.generation = r.at(0).get<int>();

@@ -66,6 +66,12 @@ struct Bookkeeping {
   std::vector<IslandRow> island_log;    // island runs only
   std::vector<MigrationRow> migrations; // island runs only
   bool finished = false;
+  // Island runs, set when finished (the island files keep the states of the
+  // last generation, before the end refinements): the archipelago's
+  // training best, its island, and the evaluations of all islands.
+  double champion_f = kNaN;
+  int champion_island = -1;
+  std::uint64_t archipelago_evaluations = 0;
 
   // A validated genome: kept when strictly better than the best so far (so
   // ties keep the earlier one).

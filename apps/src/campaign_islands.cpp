@@ -273,6 +273,13 @@ TuneResult Run(const CampaignConfig& c, const CampaignInputs& in, const TuneOpti
         const double v = validate_all(state->generation());
         if (!book.log.empty() && std::isnan(book.log.back().validation)) book.log.back().validation = v;
       }
+      // The archipelago's result, kept for a resume of the finished run.
+      const opt::Champion champion = opt::FindChampion(state->started() ? state->best_x() : opt::Genome{},
+                                                       state->started() ? state->best_f() : kNaN, comm);
+      book.champion_f = champion.f;
+      book.champion_island = champion.island;
+      // The end refinements included (the log's last row was written before them).
+      book.archipelago_evaluations = total_evaluations();
       book.finished = true;
       if (island == 0) {
         nlohmann::json k = opt::ReadCheckpoint((dir / "checkpoint.json").string());
@@ -283,12 +290,8 @@ TuneResult Run(const CampaignConfig& c, const CampaignInputs& in, const TuneOpti
     }
   }
   for (const MigrationRow& m : book.migrations) result.migrations += static_cast<std::uint64_t>(m.accepted);
-  // Training best of the archipelago (every rank takes part).
-  const opt::Champion champion =
-      opt::FindChampion(state->started() ? state->best_x() : opt::Genome{}, state->started() ? state->best_f() : kNaN, comm);
   result.generations = state->generation();
-  // The end refinements included (the log's last row was written before them).
-  result.evaluations = total_evaluations();
+  result.evaluations = book.finished ? book.archipelago_evaluations : total_evaluations();
   if (result.status == TuneStatus::kInterrupted || island != 0) {
     book.Report(result);
     result.stats = objective.stats();
@@ -301,14 +304,14 @@ TuneResult Run(const CampaignConfig& c, const CampaignInputs& in, const TuneOpti
   parallel["migrants"] = c.islands.migrants;
   parallel["migrations"] = book.migrations.size();
   parallel["accepted_migrants"] = result.migrations;
-  parallel["champion_island"] = champion.island;
+  parallel["champion_island"] = book.champion_island;
   // Time rank 0 spent inside collectives during the search and since (sending,
   // receiving and waiting for the slowest island), and what it sent.
   parallel["search_s"] = search_s;
   parallel["rank0_in_collectives_s"] = comm.seconds();
   parallel["collective_calls"] = comm.calls();
   parallel["doubles_sent"] = comm.doubles_sent();
-  WriteOutputs(c, in, objective, dir, options, book, champion.f, archipelago_start_evals, parallel, t0, result);
+  WriteOutputs(c, in, objective, dir, options, book, book.champion_f, archipelago_start_evals, parallel, t0, result);
   return result;
 }
 
