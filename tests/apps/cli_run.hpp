@@ -37,9 +37,9 @@ inline std::string Slurp(const fs::path& p) {
 }
 
 // Starts argv[0] (looked up on PATH) with stdout/stderr in <log>.out and
-// <log>.err, in a process group of its own (kill(-pid, ...) reaches all of
-// it, e.g. mpirun and its ranks). `env` entries "NAME=value" are set in the
-// child only.
+// <log>.err, in a process group of its own (so a terminal's signals do not
+// reach it; note Open MPI gives each rank a group of its own too). `env`
+// entries "NAME=value" are set in the child only.
 inline pid_t Spawn(std::vector<std::string> argv, const fs::path& log, const std::vector<std::string>& env = {}) {
   const pid_t pid = ::fork();
   if (pid == 0) {

@@ -6,7 +6,7 @@
 //   - one island under mpirun is the single-process run, byte for byte;
 //   - master–worker with 2 ranks gives the single-process best genome (and
 //     every other deterministic output);
-//   - a 2-rank island run killed (SIGKILL to the whole job) resumes to the
+//   - a 2-rank island run killed (SIGKILL to mpirun and both ranks) resumes to the
 //     bytes of the uninterrupted run;
 //   - resuming with another rank count or mode is refused with the command
 //     that works; an MPI launch without --islands/--master-worker is refused.
@@ -97,6 +97,21 @@ const fs::path& IslandsReference() {
   return d;
 }
 
+// The processes whose parent is `parent` (from /proc/<pid>/stat).
+std::vector<pid_t> ChildrenOf(pid_t parent) {
+  std::vector<pid_t> out;
+  for (const auto& entry : fs::directory_iterator("/proc")) {
+    const std::string name = entry.path().filename().string();
+    if (name.find_first_not_of("0123456789") != std::string::npos) continue;
+    std::istringstream stat(Slurp(entry.path() / "stat"));
+    std::string pid, comm, state;
+    long ppid = 0;
+    // pid (comm) state ppid ...; comm has no spaces for the processes we look for
+    if (stat >> pid >> comm >> state >> ppid && ppid == parent) out.push_back(static_cast<pid_t>(std::stol(pid)));
+  }
+  return out;
+}
+
 #define SKIP_WITHOUT_MPI()                                                      \
   if (!HaveMpirun()) GTEST_SKIP() << "no MPI in this build or no mpirun on PATH"
 
@@ -173,8 +188,17 @@ TEST(MpiCampaign, KilledTwoRankRunResumesToTheSameResult) {
     int status = 0;
     if (::waitpid(job, &status, WNOHANG) == job) break;
   }
-  ::kill(-job, SIGKILL);
+  // Open MPI puts each rank in a process group of its own, so kill the
+  // ranks (mpirun's children) and mpirun itself, and wait until the ranks
+  // are gone: a surviving rank would keep writing the run directory.
+  const std::vector<pid_t> ranks = ChildrenOf(job);
+  EXPECT_EQ(ranks.size(), 2u) << "expected mpirun to start the 2 ranks as its children";
+  for (pid_t r : ranks) ::kill(r, SIGKILL);
+  ::kill(job, SIGKILL);
   Wait(job);
+  for (pid_t r : ranks) {
+    for (int i = 0; i < 5000 && ::kill(r, 0) == 0; ++i) std::this_thread::sleep_for(std::chrono::milliseconds(1));
+  }
   const int at_kill = flctune::opt::ReadCheckpoint((d / "checkpoint.json").string())["generation"].get<int>();
   EXPECT_LT(at_kill, 24) << "the run finished before the kill; the test proves less";
   ASSERT_EQ(Tune(2, d, {"--islands", "--resume"}), 0) << Slurp(d.string() + ".log.err");
