@@ -94,6 +94,34 @@ std::vector<double> EdgeRow(const Engine& engine, Stream& rng) {
   return row;
 }
 
+// One compiled engine evaluated from two threads at once (each with its own
+// Scratch) gives the bits of the same rows evaluated one after the other.
+void ExpectShareableBetweenThreads(const Engine& engine, const CompiledEngine& compiled,
+                                   std::vector<double> (*row)(const Engine&, Stream&), std::uint64_t seed_a,
+                                   std::uint64_t seed_b) {
+  auto run = [&](std::uint64_t seed, std::vector<double>* result) {
+    Scratch s = compiled.MakeScratch();
+    Stream rng(StreamKey{seed, Purpose::kGeneric, 0, 0, 0});
+    std::vector<double> out(static_cast<std::size_t>(compiled.output_count()));
+    for (int i = 0; i < 5000; ++i) {
+      const std::vector<double> in = row(engine, rng);
+      compiled.Evaluate(in.data(), s, out.data());
+      result->insert(result->end(), out.begin(), out.end());
+    }
+  };
+  std::vector<double> serial_a, serial_b, threaded_a, threaded_b;
+  run(seed_a, &serial_a);
+  run(seed_b, &serial_b);
+  std::thread ta(run, seed_a, &threaded_a), tb(run, seed_b, &threaded_b);
+  ta.join();
+  tb.join();
+  ASSERT_EQ(serial_a.size(), threaded_a.size());
+  for (std::size_t i = 0; i < serial_a.size(); ++i) {
+    ASSERT_TRUE(SameBits(serial_a[i], threaded_a[i])) << i;
+    ASSERT_TRUE(SameBits(serial_b[i], threaded_b[i])) << i;
+  }
+}
+
 // Runs `rows` rows (from `make_row`, RandomRow by default) through both
 // evaluators, as one sequence (so lock-previous state carries over);
 // returns the number of finite outputs seen (so a test can check it
@@ -595,27 +623,7 @@ TEST(CompiledEngine, IntervalGridIsShareableBetweenThreads) {
   const Engine engine = MustRead(GridFll(c));
   const CompiledEngine compiled = Compile(engine);
   ASSERT_TRUE(compiled.uses_interval_grid());
-  auto run = [&](std::uint64_t seed, std::vector<double>* result) {
-    Scratch s = compiled.MakeScratch();
-    Stream rng(StreamKey{seed, Purpose::kGeneric, 0, 0, 0});
-    std::vector<double> out(static_cast<std::size_t>(compiled.output_count()));
-    for (int i = 0; i < 5000; ++i) {
-      const std::vector<double> in = EdgeRow(engine, rng);
-      compiled.Evaluate(in.data(), s, out.data());
-      result->insert(result->end(), out.begin(), out.end());
-    }
-  };
-  std::vector<double> serial_a, serial_b, threaded_a, threaded_b;
-  run(3, &serial_a);
-  run(4, &serial_b);
-  std::thread ta(run, 3, &threaded_a), tb(run, 4, &threaded_b);
-  ta.join();
-  tb.join();
-  ASSERT_EQ(serial_a.size(), threaded_a.size());
-  for (std::size_t i = 0; i < serial_a.size(); ++i) {
-    ASSERT_TRUE(SameBits(serial_a[i], threaded_a[i])) << i;
-    ASSERT_TRUE(SameBits(serial_b[i], threaded_b[i])) << i;
-  }
+  ExpectShareableBetweenThreads(engine, compiled, EdgeRow, 3, 4);
 }
 
 // What the interval grid does not cover stays on the general path (and
@@ -721,28 +729,7 @@ TEST(CompiledEngine, LockPreviousValueLivesInTheScratchAndResetForgetsIt) {
 TEST(CompiledEngine, IsConstAndShareableBetweenThreads) {
   const std::string path = std::string(FLCTUNE_SOURCE_DIR) + "/configs/controllers/paper_handmade.fll";
   const Engine engine = MustRead(ReadText(path));
-  const CompiledEngine compiled = Compile(engine);
-  auto run = [&](std::uint64_t seed, std::vector<double>* result) {
-    Scratch s = compiled.MakeScratch();
-    Stream rng(StreamKey{seed, Purpose::kGeneric, 0, 0, 0});
-    std::vector<double> out(static_cast<std::size_t>(compiled.output_count()));
-    for (int i = 0; i < 5000; ++i) {
-      const std::vector<double> in = RandomRow(engine, rng);
-      compiled.Evaluate(in.data(), s, out.data());
-      result->insert(result->end(), out.begin(), out.end());
-    }
-  };
-  std::vector<double> serial_a, serial_b, threaded_a, threaded_b;
-  run(1, &serial_a);
-  run(2, &serial_b);
-  std::thread ta(run, 1, &threaded_a), tb(run, 2, &threaded_b);
-  ta.join();
-  tb.join();
-  ASSERT_EQ(serial_a.size(), threaded_a.size());
-  for (std::size_t i = 0; i < serial_a.size(); ++i) {
-    ASSERT_TRUE(SameBits(serial_a[i], threaded_a[i])) << i;
-    ASSERT_TRUE(SameBits(serial_b[i], threaded_b[i])) << i;
-  }
+  ExpectShareableBetweenThreads(engine, Compile(engine), RandomRow, 1, 2);
 }
 
 TEST(CompiledEngine, FindsVariablesByName) {
