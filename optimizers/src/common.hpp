@@ -116,6 +116,20 @@ nlohmann::json RecordsToJson(const std::vector<GenerationRecord>& records);
 std::vector<GenerationRecord> RecordsFromJson(const nlohmann::json& j);
 bool SameRecords(const std::vector<GenerationRecord>& a, const std::vector<GenerationRecord>& b);
 
+// The parts every state's JSON shares: "format", "version" (1), "bounds",
+// and the RunProgress fields ("generation", "best_x", "best_f",
+// "evaluations", "nonfinite_evaluations", "history").
+void StateHeaderToJson(nlohmann::json& j, const char* format, const Bounds& bounds);
+// Checks "format" and "version" and returns the bounds; throws
+// std::invalid_argument naming `owner` and the field.
+Bounds StateHeaderFromJson(const nlohmann::json& j, const char* format, const std::string& owner);
+void ProgressToJson(nlohmann::json& j, const RunProgress& p);
+RunProgress ProgressFromJson(const nlohmann::json& j, const std::string& owner);
+// Equal counters, best point (NaN equal to NaN) and records (elapsed_s aside).
+bool SameProgress(const RunProgress& a, const RunProgress& b);
+// Equal lengths and values, NaN equal to NaN.
+bool SameBits(const std::vector<double>& a, const std::vector<double>& b);
+
 // Reads a required field, naming it in the error.
 inline const nlohmann::json& Field(const nlohmann::json& j, const char* name, const std::string& owner) {
   if (!j.is_object() || !j.contains(name)) throw std::invalid_argument(owner + ": missing field '" + name + "'");
@@ -135,6 +149,38 @@ inline double GetDouble(const nlohmann::json& j, const char* name, const std::st
   if (v.is_string()) return DecodeDouble(v.get<std::string>(), owner + "." + name);
   if (v.is_number()) return v.get<double>();
   throw std::invalid_argument(owner + ": field '" + name + "' must be a number or hex-float string");
+}
+
+// The record of the generation just told, appended to p.history (p's
+// generation advanced by one; counters already updated by the caller).
+inline GenerationRecord CloseGeneration(RunProgress& p, const Batch& population, const std::vector<double>& fitness,
+                                        const Bounds& bounds, double elapsed_s) {
+  ++p.generation;
+  GenerationRecord r;
+  r.generation = p.generation;
+  r.best_f = p.best_f;
+  r.evaluations = p.evaluations;
+  r.nonfinite_evaluations = p.nonfinite;
+  r.elapsed_s = elapsed_s;
+  PopulationStats(population, fitness, bounds, r);
+  p.history.push_back(r);
+  return r;
+}
+
+// After an Inject of (x, f) found with `evaluations` evaluations: the
+// counters, the best point and the last record (statistics of the
+// population as it now is).
+inline void AfterInject(RunProgress& p, const Genome& x, double f, std::uint64_t evaluations, const Batch& population,
+                        const std::vector<double>& fitness, const Bounds& bounds) {
+  p.evaluations += evaluations;
+  if (f < p.best_f) {
+    p.best_f = f;
+    p.best_x = x;
+  }
+  GenerationRecord& r = p.history.back();
+  r.best_f = p.best_f;
+  r.evaluations = p.evaluations;
+  PopulationStats(population, fitness, bounds, r);
 }
 
 // Hooks a memetic driver uses between generations (may Inject into the state).

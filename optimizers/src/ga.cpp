@@ -166,17 +166,17 @@ GaState GaState::Start(const Bounds& bounds, const GaOptions& options, const Bat
   s.options_ = options;
   s.bounds_ = bounds;
   s.initial_ = initial;
-  s.best_f_ = kInf;
+  s.progress_.best_f = kInf;
   return s;
 }
 
 void GaState::MakeOffspring() {
   const int n_pop = options_.population_size;
   const std::size_t dim = bounds_.dimension();
-  const std::uint64_t g = static_cast<std::uint64_t>(generation_ + 1);
+  const std::uint64_t g = static_cast<std::uint64_t>(progress_.generation + 1);
   next_population_.resize(static_cast<std::size_t>(n_pop));
   next_fitness_.assign(static_cast<std::size_t>(n_pop), kInf);
-  if (generation_ < 0) {
+  if (progress_.generation < 0) {
     for (int i = 0; i < n_pop; ++i) {
       if (static_cast<std::size_t>(i) < initial_.size()) {
         next_population_[static_cast<std::size_t>(i)] = initial_[static_cast<std::size_t>(i)];
@@ -265,29 +265,20 @@ GenerationRecord GaState::Tell(const std::vector<double>& fitness, double elapse
     double f = fitness[i];
     if (!std::isfinite(f)) {
       f = kInf;
-      ++nonfinite_;
+      ++progress_.nonfinite;
     }
     const std::size_t slot = static_cast<std::size_t>(pending_slots_[i]);
     next_fitness_[slot] = f;
-    if (f < best_f_ || best_x_.empty()) {
-      best_f_ = f;
-      best_x_ = pending_[i];
+    if (f < progress_.best_f || progress_.best_x.empty()) {
+      progress_.best_f = f;
+      progress_.best_x = pending_[i];
     }
   }
-  evaluations_ += fitness.size();
+  progress_.evaluations += fitness.size();
   population_.swap(next_population_);
   fitness_.swap(next_fitness_);
-  ++generation_;
   has_pending_ = false;
-  GenerationRecord r;
-  r.generation = generation_;
-  r.best_f = best_f_;
-  r.evaluations = evaluations_;
-  r.nonfinite_evaluations = nonfinite_;
-  r.elapsed_s = elapsed_s;
-  internal::PopulationStats(population_, fitness_, bounds_, r);
-  history_.push_back(r);
-  return r;
+  return internal::CloseGeneration(progress_, population_, fitness_, bounds_, elapsed_s);
 }
 
 bool GaState::Inject(const Genome& x, double f, std::uint64_t evaluations) {
@@ -295,22 +286,13 @@ bool GaState::Inject(const Genome& x, double f, std::uint64_t evaluations) {
   if (!started()) throw std::logic_error("GaState::Inject before the initial population was told");
   if (!std::isfinite(f)) f = kInf;
   has_pending_ = false;
-  evaluations_ += evaluations;
-  const std::vector<std::size_t> rank = internal::Rank(fitness_);
-  const std::size_t worst = rank.back();
+  const std::size_t worst = internal::Rank(fitness_).back();
   const bool replaced = f < fitness_[worst];
   if (replaced) {
     population_[worst] = x;
     fitness_[worst] = f;
   }
-  if (f < best_f_) {
-    best_f_ = f;
-    best_x_ = x;
-  }
-  GenerationRecord& r = history_.back();
-  r.best_f = best_f_;
-  r.evaluations = evaluations_;
-  internal::PopulationStats(population_, fitness_, bounds_, r);
+  internal::AfterInject(progress_, x, f, evaluations, population_, fitness_, bounds_);
   return replaced;
 }
 
@@ -320,45 +302,26 @@ std::vector<std::pair<Genome, double>> GaState::Best(int k) const {
 
 nlohmann::json GaState::ToJson() const {
   nlohmann::json j;
-  j["format"] = "flctune.opt.ga_state";
-  j["version"] = 1;
+  internal::StateHeaderToJson(j, "flctune.opt.ga_state", bounds_);
+  internal::ProgressToJson(j, progress_);
   j["options"] = OptionsToJson(options_);
-  j["bounds"] = {{"lower", EncodeDoubles(bounds_.lower)}, {"upper", EncodeDoubles(bounds_.upper)}};
-  j["generation"] = generation_;
   j["population"] = EncodeMatrix(population_);
   j["fitness"] = EncodeDoubles(fitness_);
-  j["best_x"] = EncodeDoubles(best_x_);
-  j["best_f"] = EncodeDouble(best_f_);
-  j["evaluations"] = evaluations_;
-  j["nonfinite_evaluations"] = nonfinite_;
   j["initial"] = EncodeMatrix(initial_);
-  j["history"] = internal::RecordsToJson(history_);
   return j;
 }
 
 GaState GaState::FromJson(const nlohmann::json& j) {
   using namespace internal;
   const std::string owner = "GaState";
-  if (Get<std::string>(j, "format", owner) != "flctune.opt.ga_state") {
-    throw std::invalid_argument("GaState: format is '" + j.at("format").get<std::string>() +
-                                "'; expected 'flctune.opt.ga_state'");
-  }
-  if (Get<int>(j, "version", owner) != 1) throw std::invalid_argument("GaState: unsupported version");
+  const Bounds bounds = StateHeaderFromJson(j, "flctune.opt.ga_state", owner);
   const GaOptions options = OptionsFromJson(Field(j, "options", owner));
-  const nlohmann::json& b = Field(j, "bounds", owner);
-  Bounds bounds{DecodeDoubles(Field(b, "lower", "GaState.bounds"), "GaState.bounds.lower"),
-                DecodeDoubles(Field(b, "upper", "GaState.bounds"), "GaState.bounds.upper")};
   GaState s = Start(bounds, options, DecodeMatrix(Field(j, "initial", owner), "GaState.initial"));
-  s.generation_ = Get<int>(j, "generation", owner);
+  s.progress_ = ProgressFromJson(j, owner);
   s.population_ = DecodeMatrix(Field(j, "population", owner), "GaState.population");
   s.fitness_ = DecodeDoubles(Field(j, "fitness", owner), "GaState.fitness");
-  s.best_x_ = DecodeDoubles(Field(j, "best_x", owner), "GaState.best_x");
-  s.best_f_ = GetDouble(j, "best_f", owner);
-  s.evaluations_ = Get<std::uint64_t>(j, "evaluations", owner);
-  s.nonfinite_ = Get<std::uint64_t>(j, "nonfinite_evaluations", owner);
-  s.history_ = RecordsFromJson(Field(j, "history", owner));
   const std::size_t n = static_cast<std::size_t>(options.population_size);
-  if (s.generation_ >= 0) {
+  if (s.started()) {
     if (s.population_.size() != n || s.fitness_.size() != n) {
       throw std::invalid_argument("GaState: population/fitness size differs from options.population_size = " +
                                   std::to_string(n));
@@ -368,30 +331,19 @@ GaState GaState::FromJson(const nlohmann::json& j) {
         throw std::invalid_argument("GaState: population[" + std::to_string(i) + "] outside the bounds");
       }
     }
-    if (s.history_.size() != static_cast<std::size_t>(s.generation_ + 1)) {
-      throw std::invalid_argument("GaState: history has " + std::to_string(s.history_.size()) +
-                                  " records for generation " + std::to_string(s.generation_));
-    }
   }
   return s;
 }
 
 bool operator==(const GaState& a, const GaState& b) {
-  auto same_bits = [](const std::vector<double>& x, const std::vector<double>& y) {
-    return x.size() == y.size() && std::equal(x.begin(), x.end(), y.begin(), [](double p, double q) {
-             return p == q || (std::isnan(p) && std::isnan(q));
-           });
-  };
-  if (a.generation_ != b.generation_ || a.evaluations_ != b.evaluations_ || a.nonfinite_ != b.nonfinite_ ||
-      a.population_.size() != b.population_.size() || !same_bits(a.fitness_, b.fitness_) ||
-      !same_bits(a.best_x_, b.best_x_) || !(a.best_f_ == b.best_f_) ||
-      OptionsToJson(a.options_) != OptionsToJson(b.options_)) {
+  if (!internal::SameProgress(a.progress_, b.progress_) || a.population_.size() != b.population_.size() ||
+      !internal::SameBits(a.fitness_, b.fitness_) || OptionsToJson(a.options_) != OptionsToJson(b.options_)) {
     return false;
   }
   for (std::size_t i = 0; i < a.population_.size(); ++i) {
-    if (!same_bits(a.population_[i], b.population_[i])) return false;
+    if (!internal::SameBits(a.population_[i], b.population_[i])) return false;
   }
-  return internal::SameRecords(a.history_, b.history_);
+  return true;
 }
 
 Summary Run(Problem& problem, GaState& state, const StoppingOptions& stopping, const Observer& observer) {

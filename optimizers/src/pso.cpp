@@ -110,7 +110,7 @@ PsoState PsoState::Start(const Bounds& bounds, const PsoOptions& options, const 
   s.options_ = options;
   s.bounds_ = bounds;
   s.initial_ = initial;
-  s.best_f_ = kInf;
+  s.progress_.best_f = kInf;
   s.slots_.resize(static_cast<std::size_t>(options.swarm_size));
   for (std::size_t i = 0; i < s.slots_.size(); ++i) s.slots_[i] = i;
   return s;
@@ -119,10 +119,10 @@ PsoState PsoState::Start(const Bounds& bounds, const PsoOptions& options, const 
 void PsoState::Move() {
   const std::size_t n = static_cast<std::size_t>(options_.swarm_size);
   const std::size_t dim = bounds_.dimension();
-  const std::uint64_t g = static_cast<std::uint64_t>(generation_ + 1);
+  const std::uint64_t g = static_cast<std::uint64_t>(progress_.generation + 1);
   next_x_.resize(n);
   next_v_.resize(n);
-  if (generation_ < 0) {
+  if (progress_.generation < 0) {
     for (std::size_t i = 0; i < n; ++i) {
       Stream s({options_.seed, Purpose::kInitialPopulation, 0, i, 0});
       Genome& x = next_x_[i];
@@ -161,8 +161,8 @@ void PsoState::Move() {
   }
   const bool constriction = options_.variant == PsoVariant::kConstriction;
   double w = options_.inertia_end;
-  if (!constriction && generation_ + 1 <= options_.inertia_generations) {
-    const double t = static_cast<double>(generation_ + 1) / static_cast<double>(options_.inertia_generations);
+  if (!constriction && progress_.generation + 1 <= options_.inertia_generations) {
+    const double t = static_cast<double>(progress_.generation + 1) / static_cast<double>(options_.inertia_generations);
     w = options_.inertia_start + (options_.inertia_end - options_.inertia_start) * t;
   }
   for (std::size_t i = 0; i < n; ++i) {
@@ -208,7 +208,7 @@ GenerationRecord PsoState::Tell(const std::vector<double>& fitness, double elaps
     throw std::invalid_argument("PsoState::Tell: " + std::to_string(fitness.size()) + " values for a swarm of " +
                                 std::to_string(next_x_.size()));
   }
-  const bool first = generation_ < 0;
+  const bool first = progress_.generation < 0;
   x_.swap(next_x_);
   v_.swap(next_v_);
   f_.resize(x_.size());
@@ -220,30 +220,21 @@ GenerationRecord PsoState::Tell(const std::vector<double>& fitness, double elaps
     double f = fitness[i];
     if (!std::isfinite(f)) {
       f = kInf;
-      ++nonfinite_;
+      ++progress_.nonfinite;
     }
     f_[i] = f;
     if (first || f < pf_[i]) {
       p_[i] = x_[i];
       pf_[i] = f;
     }
-    if (f < best_f_ || best_x_.empty()) {
-      best_f_ = f;
-      best_x_ = x_[i];
+    if (f < progress_.best_f || progress_.best_x.empty()) {
+      progress_.best_f = f;
+      progress_.best_x = x_[i];
     }
   }
-  evaluations_ += fitness.size();
-  ++generation_;
+  progress_.evaluations += fitness.size();
   has_pending_ = false;
-  GenerationRecord r;
-  r.generation = generation_;
-  r.best_f = best_f_;
-  r.evaluations = evaluations_;
-  r.nonfinite_evaluations = nonfinite_;
-  r.elapsed_s = elapsed_s;
-  internal::PopulationStats(x_, f_, bounds_, r);
-  history_.push_back(r);
-  return r;
+  return internal::CloseGeneration(progress_, x_, f_, bounds_, elapsed_s);
 }
 
 bool PsoState::Inject(const Genome& x, double f, std::uint64_t evaluations) {
@@ -251,7 +242,6 @@ bool PsoState::Inject(const Genome& x, double f, std::uint64_t evaluations) {
   if (!started()) throw std::logic_error("PsoState::Inject before the initial swarm was told");
   if (!std::isfinite(f)) f = kInf;
   has_pending_ = false;
-  evaluations_ += evaluations;
   const std::size_t worst = internal::Rank(pf_).back();
   const bool replaced = f < pf_[worst];
   if (replaced) {
@@ -261,14 +251,7 @@ bool PsoState::Inject(const Genome& x, double f, std::uint64_t evaluations) {
     f_[worst] = f;
     std::fill(v_[worst].begin(), v_[worst].end(), 0.0);
   }
-  if (f < best_f_) {
-    best_f_ = f;
-    best_x_ = x;
-  }
-  GenerationRecord& r = history_.back();
-  r.best_f = best_f_;
-  r.evaluations = evaluations_;
-  internal::PopulationStats(x_, f_, bounds_, r);
+  internal::AfterInject(progress_, x, f, evaluations, x_, f_, bounds_);
   return replaced;
 }
 
@@ -278,49 +261,31 @@ std::vector<std::pair<Genome, double>> PsoState::Best(int k) const {
 
 nlohmann::json PsoState::ToJson() const {
   nlohmann::json j;
-  j["format"] = "flctune.opt.pso_state";
-  j["version"] = 1;
+  internal::StateHeaderToJson(j, "flctune.opt.pso_state", bounds_);
+  internal::ProgressToJson(j, progress_);
   j["options"] = OptionsToJson(options_);
-  j["bounds"] = {{"lower", EncodeDoubles(bounds_.lower)}, {"upper", EncodeDoubles(bounds_.upper)}};
-  j["generation"] = generation_;
   j["positions"] = EncodeMatrix(x_);
   j["velocities"] = EncodeMatrix(v_);
   j["fitness"] = EncodeDoubles(f_);
   j["personal_best"] = EncodeMatrix(p_);
   j["personal_best_f"] = EncodeDoubles(pf_);
-  j["best_x"] = EncodeDoubles(best_x_);
-  j["best_f"] = EncodeDouble(best_f_);
-  j["evaluations"] = evaluations_;
-  j["nonfinite_evaluations"] = nonfinite_;
   j["initial"] = EncodeMatrix(initial_);
-  j["history"] = internal::RecordsToJson(history_);
   return j;
 }
 
 PsoState PsoState::FromJson(const nlohmann::json& j) {
   using namespace internal;
   const std::string owner = "PsoState";
-  if (Get<std::string>(j, "format", owner) != "flctune.opt.pso_state") {
-    throw std::invalid_argument("PsoState: format is not 'flctune.opt.pso_state'");
-  }
-  if (Get<int>(j, "version", owner) != 1) throw std::invalid_argument("PsoState: unsupported version");
+  const Bounds bounds = StateHeaderFromJson(j, "flctune.opt.pso_state", owner);
   const PsoOptions options = OptionsFromJson(Field(j, "options", owner));
-  const nlohmann::json& b = Field(j, "bounds", owner);
-  Bounds bounds{DecodeDoubles(Field(b, "lower", "PsoState.bounds"), "PsoState.bounds.lower"),
-                DecodeDoubles(Field(b, "upper", "PsoState.bounds"), "PsoState.bounds.upper")};
   PsoState s = Start(bounds, options, DecodeMatrix(Field(j, "initial", owner), "PsoState.initial"));
-  s.generation_ = Get<int>(j, "generation", owner);
+  s.progress_ = ProgressFromJson(j, owner);
   s.x_ = DecodeMatrix(Field(j, "positions", owner), "PsoState.positions");
   s.v_ = DecodeMatrix(Field(j, "velocities", owner), "PsoState.velocities");
   s.f_ = DecodeDoubles(Field(j, "fitness", owner), "PsoState.fitness");
   s.p_ = DecodeMatrix(Field(j, "personal_best", owner), "PsoState.personal_best");
   s.pf_ = DecodeDoubles(Field(j, "personal_best_f", owner), "PsoState.personal_best_f");
-  s.best_x_ = DecodeDoubles(Field(j, "best_x", owner), "PsoState.best_x");
-  s.best_f_ = GetDouble(j, "best_f", owner);
-  s.evaluations_ = Get<std::uint64_t>(j, "evaluations", owner);
-  s.nonfinite_ = Get<std::uint64_t>(j, "nonfinite_evaluations", owner);
-  s.history_ = RecordsFromJson(Field(j, "history", owner));
-  if (s.generation_ >= 0) {
+  if (s.started()) {
     const std::size_t n = static_cast<std::size_t>(options.swarm_size);
     if (s.x_.size() != n || s.v_.size() != n || s.f_.size() != n || s.p_.size() != n || s.pf_.size() != n) {
       throw std::invalid_argument("PsoState: swarm arrays differ from options.swarm_size = " + std::to_string(n));
@@ -330,30 +295,21 @@ PsoState PsoState::FromJson(const nlohmann::json& j) {
         throw std::invalid_argument("PsoState: particle " + std::to_string(i) + " outside the bounds or wrong length");
       }
     }
-    if (s.history_.size() != static_cast<std::size_t>(s.generation_ + 1)) {
-      throw std::invalid_argument("PsoState: history length does not match generation");
-    }
   }
   return s;
 }
 
 bool operator==(const PsoState& a, const PsoState& b) {
-  auto same = [](const std::vector<double>& x, const std::vector<double>& y) {
-    return x.size() == y.size() && std::equal(x.begin(), x.end(), y.begin(), [](double p, double q) {
-             return p == q || (std::isnan(p) && std::isnan(q));
-           });
-  };
-  auto same_m = [&](const Batch& x, const Batch& y) {
+  auto same_m = [](const Batch& x, const Batch& y) {
     if (x.size() != y.size()) return false;
     for (std::size_t i = 0; i < x.size(); ++i) {
-      if (!same(x[i], y[i])) return false;
+      if (!internal::SameBits(x[i], y[i])) return false;
     }
     return true;
   };
-  return a.generation_ == b.generation_ && a.evaluations_ == b.evaluations_ && a.nonfinite_ == b.nonfinite_ &&
-         same_m(a.x_, b.x_) && same_m(a.v_, b.v_) && same_m(a.p_, b.p_) && same(a.f_, b.f_) && same(a.pf_, b.pf_) &&
-         same(a.best_x_, b.best_x_) && a.best_f_ == b.best_f_ && OptionsToJson(a.options_) == OptionsToJson(b.options_) &&
-         internal::SameRecords(a.history_, b.history_);
+  return internal::SameProgress(a.progress_, b.progress_) && same_m(a.x_, b.x_) && same_m(a.v_, b.v_) &&
+         same_m(a.p_, b.p_) && internal::SameBits(a.f_, b.f_) && internal::SameBits(a.pf_, b.pf_) &&
+         OptionsToJson(a.options_) == OptionsToJson(b.options_);
 }
 
 Summary Run(Problem& problem, PsoState& state, const StoppingOptions& stopping, const Observer& observer) {

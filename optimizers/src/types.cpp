@@ -1,5 +1,6 @@
 #include "flctune/optimizers/types.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <sstream>
@@ -136,6 +137,58 @@ bool SameRecords(const std::vector<GenerationRecord>& a, const std::vector<Gener
     }
   }
   return true;
+}
+
+bool SameBits(const std::vector<double>& a, const std::vector<double>& b) {
+  return a.size() == b.size() && std::equal(a.begin(), a.end(), b.begin(), [](double p, double q) {
+           return p == q || (std::isnan(p) && std::isnan(q));
+         });
+}
+
+void StateHeaderToJson(nlohmann::json& j, const char* format, const Bounds& bounds) {
+  j["format"] = format;
+  j["version"] = 1;
+  j["bounds"] = {{"lower", EncodeDoubles(bounds.lower)}, {"upper", EncodeDoubles(bounds.upper)}};
+}
+
+Bounds StateHeaderFromJson(const nlohmann::json& j, const char* format, const std::string& owner) {
+  const std::string found = Get<std::string>(j, "format", owner);
+  if (found != format) {
+    throw std::invalid_argument(owner + ": format is '" + found + "'; expected '" + format + "'");
+  }
+  if (Get<int>(j, "version", owner) != 1) throw std::invalid_argument(owner + ": unsupported version");
+  const nlohmann::json& b = Field(j, "bounds", owner);
+  return Bounds{DecodeDoubles(Field(b, "lower", owner + ".bounds"), owner + ".bounds.lower"),
+                DecodeDoubles(Field(b, "upper", owner + ".bounds"), owner + ".bounds.upper")};
+}
+
+void ProgressToJson(nlohmann::json& j, const RunProgress& p) {
+  j["generation"] = p.generation;
+  j["best_x"] = EncodeDoubles(p.best_x);
+  j["best_f"] = EncodeDouble(p.best_f);
+  j["evaluations"] = p.evaluations;
+  j["nonfinite_evaluations"] = p.nonfinite;
+  j["history"] = RecordsToJson(p.history);
+}
+
+RunProgress ProgressFromJson(const nlohmann::json& j, const std::string& owner) {
+  RunProgress p;
+  p.generation = Get<int>(j, "generation", owner);
+  p.best_x = DecodeDoubles(Field(j, "best_x", owner), owner + ".best_x");
+  p.best_f = GetDouble(j, "best_f", owner);
+  p.evaluations = Get<std::uint64_t>(j, "evaluations", owner);
+  p.nonfinite = Get<std::uint64_t>(j, "nonfinite_evaluations", owner);
+  p.history = RecordsFromJson(Field(j, "history", owner));
+  if (p.generation >= 0 && p.history.size() != static_cast<std::size_t>(p.generation + 1)) {
+    throw std::invalid_argument(owner + ": history has " + std::to_string(p.history.size()) + " records for generation " +
+                                std::to_string(p.generation));
+  }
+  return p;
+}
+
+bool SameProgress(const RunProgress& a, const RunProgress& b) {
+  return a.generation == b.generation && a.evaluations == b.evaluations && a.nonfinite == b.nonfinite &&
+         SameBits(a.best_x, b.best_x) && a.best_f == b.best_f && SameRecords(a.history, b.history);
 }
 }  // namespace internal
 

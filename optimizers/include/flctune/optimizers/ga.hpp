@@ -112,18 +112,18 @@ class GaState {
   // The k best (genome, fitness) of the population, best first (emigrants).
   std::vector<std::pair<Genome, double>> Best(int k) const;
 
-  int generation() const { return generation_; }  // last told generation; -1 before P0
-  bool started() const { return generation_ >= 0; }
+  int generation() const { return progress_.generation; }  // last told generation; -1 before P0
+  bool started() const { return progress_.generation >= 0; }
   const Batch& population() const { return population_; }
   const std::vector<double>& fitness() const { return fitness_; }
-  const Genome& best_x() const { return best_x_; }
-  double best_f() const { return best_f_; }
-  std::uint64_t evaluations() const { return evaluations_; }
-  std::uint64_t nonfinite_evaluations() const { return nonfinite_; }
-  const std::vector<GenerationRecord>& history() const { return history_; }
+  const Genome& best_x() const { return progress_.best_x; }
+  double best_f() const { return progress_.best_f; }
+  std::uint64_t evaluations() const { return progress_.evaluations; }
+  std::uint64_t nonfinite_evaluations() const { return progress_.nonfinite; }
+  const std::vector<GenerationRecord>& history() const { return progress_.history; }
   const GaOptions& options() const { return options_; }
   const Bounds& bounds() const { return bounds_; }
-  double elapsed_s() const { return history_.empty() ? 0.0 : history_.back().elapsed_s; }
+  double elapsed_s() const { return progress_.history.empty() ? 0.0 : progress_.history.back().elapsed_s; }
 
   // Complete state as JSON ("format": "flctune.opt.ga_state", "version": 1).
   nlohmann::json ToJson() const;
@@ -136,14 +136,9 @@ class GaState {
   void MakeOffspring();
   GaOptions options_;
   Bounds bounds_;
-  int generation_ = -1;
+  RunProgress progress_;
   Batch population_;
   std::vector<double> fitness_;
-  Genome best_x_;
-  double best_f_ = 0.0;
-  std::uint64_t evaluations_ = 0;
-  std::uint64_t nonfinite_ = 0;
-  std::vector<GenerationRecord> history_;
   // Not serialised: a pure function of the fields above, rebuilt by Ask().
   bool has_pending_ = false;
   Batch pending_;

@@ -97,21 +97,21 @@ class PsoState {
   bool Inject(const Genome& x, double f, std::uint64_t evaluations = 0);
   std::vector<std::pair<Genome, double>> Best(int k) const;  // best personal bests first
 
-  int generation() const { return generation_; }
-  bool started() const { return generation_ >= 0; }
+  int generation() const { return progress_.generation; }
+  bool started() const { return progress_.generation >= 0; }
   const Batch& positions() const { return x_; }
   const Batch& velocities() const { return v_; }
   const Batch& personal_best() const { return p_; }
   const std::vector<double>& personal_best_f() const { return pf_; }
   const std::vector<double>& fitness() const { return f_; }  // of the current positions
-  const Genome& best_x() const { return best_x_; }
-  double best_f() const { return best_f_; }
-  std::uint64_t evaluations() const { return evaluations_; }
-  std::uint64_t nonfinite_evaluations() const { return nonfinite_; }
-  const std::vector<GenerationRecord>& history() const { return history_; }
+  const Genome& best_x() const { return progress_.best_x; }
+  double best_f() const { return progress_.best_f; }
+  std::uint64_t evaluations() const { return progress_.evaluations; }
+  std::uint64_t nonfinite_evaluations() const { return progress_.nonfinite; }
+  const std::vector<GenerationRecord>& history() const { return progress_.history; }
   const PsoOptions& options() const { return options_; }
   const Bounds& bounds() const { return bounds_; }
-  double elapsed_s() const { return history_.empty() ? 0.0 : history_.back().elapsed_s; }
+  double elapsed_s() const { return progress_.history.empty() ? 0.0 : progress_.history.back().elapsed_s; }
 
   // "format": "flctune.opt.pso_state", "version": 1. FromJson throws
   // std::invalid_argument naming the field.
@@ -123,14 +123,9 @@ class PsoState {
   void Move();
   PsoOptions options_;
   Bounds bounds_;
-  int generation_ = -1;
+  RunProgress progress_;
   Batch x_, v_, p_;
   std::vector<double> f_, pf_;
-  Genome best_x_;
-  double best_f_ = 0.0;
-  std::uint64_t evaluations_ = 0;
-  std::uint64_t nonfinite_ = 0;
-  std::vector<GenerationRecord> history_;
   Batch initial_;
   // Not serialised: rebuilt by Ask().
   bool has_pending_ = false;

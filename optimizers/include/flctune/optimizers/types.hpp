@@ -70,6 +70,18 @@ struct GenerationRecord {
   double elapsed_s = 0.0;               // wall time since the run started (totals across resumes)
 };
 
+// What a population-based run has done so far: the counters and records a
+// checkpoint holds besides the population itself (GaState and PsoState each
+// keep one, and share the code that updates and serialises it).
+struct RunProgress {
+  int generation = -1;                   // last told generation; -1 before the initial population
+  std::vector<double> best_x;            // best point seen (empty before the first evaluation)
+  double best_f = 0.0;                   // its fitness
+  std::uint64_t evaluations = 0;         // total, refinements and injections included
+  std::uint64_t nonfinite = 0;           // NaN/inf fitness values seen
+  std::vector<GenerationRecord> history; // one record per told generation
+};
+
 enum class Decision { kContinue, kStop };
 // Called after every generation (including generation 0); kStop ends the run
 // with kUserStop, leaving the state ready to serialise and resume.
