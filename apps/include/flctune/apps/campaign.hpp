@@ -32,9 +32,12 @@
 //
 // Islands (TuneOptions::parallelism = kIslands, N ranks): every rank runs
 // step 2 on its island (opt::RunIsland); the observer step is collective:
-//   every validate_every generations each island validates its own incumbent
-//   (all at once), and the best on validation over all islands is kept
-//   (ties: lower island); log.csv holds the archipelago's statistics
+//   every validate_every generations every island's incumbent is validated
+//   (a changed one only; the work of all of them spread over the ranks,
+//   validation scenario s on rank s % N, each keeping its noise key, so the
+//   costs are those one process would compute), and the best on validation
+//   over all islands is kept (ties: lower island); log.csv holds the
+//   archipelago's statistics
 //   (evaluations summed, best = min, mean of the island means, pooled std,
 //   validation = best of the islands' values), islands.csv each island's,
 //   migrations.csv every migration (generation, island, sources, received,
