@@ -143,6 +143,26 @@ bool CheckPath(const GeneratorCommon& c, Scenario* sc, std::string* why) {
   return true;
 }
 
+// The generators' one retry loop: attempt a = 0, 1, ... draws a scenario
+// with its own stream {seed, kScenario, index, a, kind} until `draw(rng,
+// &scenario, &why)` accepts it, or gives up naming the last reason. (Every
+// attempt's draws depend on its key alone, so a scenario is a pure function
+// of (options, seed, index).)
+template <class Draw>
+Scenario DrawUntilValid(const char* kind, GeneratorKind kind_key, const GeneratorCommon& c, std::uint64_t seed,
+                        std::uint64_t index, Draw&& draw) {
+  std::string why;
+  for (int attempt = 0; attempt < c.max_attempts; ++attempt) {
+    Stream rng({seed, Purpose::kScenario, index, static_cast<std::uint64_t>(attempt), kind_key});
+    Scenario sc;
+    sc.name = Name(kind, seed, index);
+    sc.source = kind;
+    ApplyCommon(c, &sc);
+    if (draw(rng, &sc, &why)) return sc;
+  }
+  GiveUp(kind, seed, index, c.max_attempts, why);
+}
+
 }  // namespace
 
 std::optional<std::string> Validate(const RoomOptions& o) {
@@ -209,70 +229,67 @@ std::optional<std::string> Validate(const DynamicOptions& o) {
 
 Scenario GenerateRoom(const RoomOptions& o, std::uint64_t seed, std::uint64_t index) {
   if (auto e = Validate(o)) throw std::invalid_argument(*e);
-  std::string why;
-  for (int attempt = 0; attempt < o.common.max_attempts; ++attempt) {
-    Stream rng({seed, Purpose::kScenario, index, static_cast<std::uint64_t>(attempt), kRoomKind});
-    Scenario sc;
-    sc.name = Name("room", seed, index);
-    sc.source = "room";
-    ApplyCommon(o.common, &sc);
-    if (DrawRoom(o, rng, &sc, &why) && CheckPath(o.common, &sc, &why)) return sc;
-  }
-  GiveUp("room", seed, index, o.common.max_attempts, why);
+  return DrawUntilValid("room", kRoomKind, o.common, seed, index, [&](Stream& rng, Scenario* sc, std::string* why) {
+    return DrawRoom(o, rng, sc, why) && CheckPath(o.common, sc, why);
+  });
 }
+
+namespace {
+
+// Adds o.moving_count moving obstacles whose paths keep clear of the static
+// ones and of start and goal (100 tries each); false (with `why`) when one
+// cannot be placed.
+bool PlaceMovingObstacles(const DynamicOptions& o, Stream& rng, Scenario* sc, std::string* why) {
+  const RoomOptions& ro = o.room;
+  const double keep = ro.common.grid.robot_radius_m + ro.common.start_goal_clearance_m;
+  const std::vector<Obstacle> statics = sc->obstacles;
+  const Vec2 start{sc->start.x_m, sc->start.y_m};
+  bool ok = true;
+  for (int m = 0; m < o.moving_count && ok; ++m) {
+    ok = false;
+    for (int k = 0; k < 100 && !ok; ++k) {
+      const bool box = rng.Uniform() < o.moving_box_fraction;
+      const double size = rng.Uniform(o.min_moving_size_m, o.max_moving_size_m);
+      const double half = 0.5 * size;
+      // The swept disc of a box is its circumcircle.
+      const double reach = box ? half * std::sqrt(2.0) : half;
+      const int n = 2 + static_cast<int>(rng.UniformInt(static_cast<std::uint32_t>(o.max_waypoints - 1)));
+      Obstacle mv = box ? Box(0, 0, half, half) : Circle(0, 0, half);
+      mv.speed_mps = rng.Uniform(o.min_speed_mps, o.max_speed_mps);
+      mv.loop = rng.Uniform() < o.loop_probability;
+      for (int w = 0; w < n; ++w) {
+        mv.waypoints.push_back({rng.Uniform(reach, ro.width_m - reach), rng.Uniform(reach, ro.height_m - reach)});
+      }
+      mv.pose = {mv.waypoints[0].x_m, mv.waypoints[0].y_m, 0.0};
+      if (Dist(mv.waypoints[0], start) < keep + reach || Dist(mv.waypoints[0], sc->goal) < keep + reach) continue;
+      // Every leg (and the closing one of a loop) clear of the static obstacles.
+      bool clear = true;
+      const int legs = mv.loop ? n : n - 1;
+      for (int leg = 0; leg < legs && clear; ++leg) {
+        const Vec2 a = mv.waypoints[leg], b = mv.waypoints[(leg + 1) % n];
+        const int steps = 1 + static_cast<int>(Dist(a, b) / 0.05);
+        for (int s = 0; s <= steps && clear; ++s) {
+          const double f = static_cast<double>(s) / steps;
+          clear = StaticClearance(statics, {a.x_m + f * (b.x_m - a.x_m), a.y_m + f * (b.y_m - a.y_m)}) > reach + 0.05;
+        }
+      }
+      if (!clear) continue;
+      sc->obstacles.push_back(mv);
+      ok = true;
+    }
+  }
+  if (!ok) *why = "could not place moving obstacle clear of the static ones and of start/goal";
+  return ok;
+}
+
+}  // namespace
 
 Scenario GenerateDynamic(const DynamicOptions& o, std::uint64_t seed, std::uint64_t index) {
   if (auto e = Validate(o)) throw std::invalid_argument(*e);
   const RoomOptions& ro = o.room;
-  const double keep = ro.common.grid.robot_radius_m + ro.common.start_goal_clearance_m;
-  std::string why;
-  for (int attempt = 0; attempt < ro.common.max_attempts; ++attempt) {
-    Stream rng({seed, Purpose::kScenario, index, static_cast<std::uint64_t>(attempt), kDynamicKind});
-    Scenario sc;
-    sc.name = Name("dynamic", seed, index);
-    sc.source = "dynamic";
-    ApplyCommon(ro.common, &sc);
-    if (!DrawRoom(ro, rng, &sc, &why) || !CheckPath(ro.common, &sc, &why)) continue;
-    const std::vector<Obstacle> statics = sc.obstacles;
-    const Vec2 start{sc.start.x_m, sc.start.y_m};
-    bool ok = true;
-    for (int m = 0; m < o.moving_count && ok; ++m) {
-      ok = false;
-      for (int k = 0; k < 100 && !ok; ++k) {
-        const bool box = rng.Uniform() < o.moving_box_fraction;
-        const double size = rng.Uniform(o.min_moving_size_m, o.max_moving_size_m);
-        const double half = 0.5 * size;
-        // The swept disc of a box is its circumcircle.
-        const double reach = box ? half * std::sqrt(2.0) : half;
-        const int n = 2 + static_cast<int>(rng.UniformInt(static_cast<std::uint32_t>(o.max_waypoints - 1)));
-        Obstacle mv = box ? Box(0, 0, half, half) : Circle(0, 0, half);
-        mv.speed_mps = rng.Uniform(o.min_speed_mps, o.max_speed_mps);
-        mv.loop = rng.Uniform() < o.loop_probability;
-        for (int w = 0; w < n; ++w) {
-          mv.waypoints.push_back({rng.Uniform(reach, ro.width_m - reach), rng.Uniform(reach, ro.height_m - reach)});
-        }
-        mv.pose = {mv.waypoints[0].x_m, mv.waypoints[0].y_m, 0.0};
-        if (Dist(mv.waypoints[0], start) < keep + reach || Dist(mv.waypoints[0], sc.goal) < keep + reach) continue;
-        // Every leg (and the closing one of a loop) clear of the static obstacles.
-        bool clear = true;
-        const int legs = mv.loop ? n : n - 1;
-        for (int leg = 0; leg < legs && clear; ++leg) {
-          const Vec2 a = mv.waypoints[leg], b = mv.waypoints[(leg + 1) % n];
-          const int steps = 1 + static_cast<int>(Dist(a, b) / 0.05);
-          for (int s = 0; s <= steps && clear; ++s) {
-            const double f = static_cast<double>(s) / steps;
-            clear = StaticClearance(statics, {a.x_m + f * (b.x_m - a.x_m), a.y_m + f * (b.y_m - a.y_m)}) > reach + 0.05;
-          }
-        }
-        if (!clear) continue;
-        sc.obstacles.push_back(mv);
-        ok = true;
-      }
-    }
-    if (ok) return sc;
-    why = "could not place moving obstacle clear of the static ones and of start/goal";
-  }
-  GiveUp("dynamic", seed, index, ro.common.max_attempts, why);
+  return DrawUntilValid("dynamic", kDynamicKind, ro.common, seed, index, [&](Stream& rng, Scenario* sc, std::string* why) {
+    return DrawRoom(ro, rng, sc, why) && CheckPath(ro.common, sc, why) && PlaceMovingObstacles(o, rng, sc, why);
+  });
 }
 
 namespace {
@@ -453,16 +470,9 @@ bool DrawCorridor(const CorridorOptions& o, Stream& rng, Scenario* sc, std::stri
 
 Scenario GenerateCorridor(const CorridorOptions& o, std::uint64_t seed, std::uint64_t index) {
   if (auto e = Validate(o)) throw std::invalid_argument(*e);
-  std::string why;
-  for (int attempt = 0; attempt < o.common.max_attempts; ++attempt) {
-    Stream rng({seed, Purpose::kScenario, index, static_cast<std::uint64_t>(attempt), kCorridorKind});
-    Scenario sc;
-    sc.name = Name("corridor", seed, index);
-    sc.source = "corridor";
-    ApplyCommon(o.common, &sc);
-    if (DrawCorridor(o, rng, &sc, &why) && CheckPath(o.common, &sc, &why)) return sc;
-  }
-  GiveUp("corridor", seed, index, o.common.max_attempts, why);
+  return DrawUntilValid("corridor", kCorridorKind, o.common, seed, index, [&](Stream& rng, Scenario* sc, std::string* why) {
+    return DrawCorridor(o, rng, sc, why) && CheckPath(o.common, sc, why);
+  });
 }
 
 }  // namespace flctune::sim
