@@ -24,25 +24,7 @@ using testing::kAccuracyTable;
 class GaAccuracy : public ::testing::TestWithParam<AccuracyRow> {};
 
 TEST_P(GaAccuracy, ReachesDocumentedValueWithinBudgetAndStaysInBounds) {
-  const AccuracyRow row = GetParam();
-  for (std::uint64_t seed : {1, 2, 3}) {
-    BoundsChecker checker{TestFunction::Make(row.kind, row.dimension)};
-    Problem problem(checker, testing::RowName(row));
-    GaOptions options;
-    options.seed = seed;
-    const Summary s = opt::Run(problem, options, Budget(1000 * row.dimension));
-    EXPECT_EQ(s.termination, Termination::kMaxEvaluations) << s.Full();
-    EXPECT_LE(s.evaluations, 1000 * row.dimension);
-    EXPECT_EQ(s.evaluations, problem.evaluations());
-    EXPECT_LE(s.best_f, row.ga) << testing::RowName(row) << " seed " << seed;
-    EXPECT_EQ(*checker.outside, 0) << "genomes evaluated outside the box";
-    EXPECT_EQ(*checker.seen, static_cast<long>(s.evaluations));
-    EXPECT_TRUE(checker.f.box.Contains(s.best_x));
-    EXPECT_DOUBLE_EQ(checker.f.evaluate(s.best_x), s.best_f);
-    RecordProperty(testing::RowName(row) + "_seed" + std::to_string(seed), std::to_string(s.best_f));
-    std::printf("ga %-13s seed %llu best_f %.4g\n", testing::RowName(row).c_str(),
-                static_cast<unsigned long long>(seed), s.best_f);
-  }
+  testing::ExpectAccuracy<GaOptions>(GetParam(), GetParam().ga, "ga");
 }
 INSTANTIATE_TEST_SUITE_P(Table, GaAccuracy, ::testing::ValuesIn(kAccuracyTable),
                          [](const auto& row_info) { return testing::RowName(row_info.param); });

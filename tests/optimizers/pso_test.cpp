@@ -24,22 +24,7 @@ using testing::kAccuracyTable;
 class PsoAccuracy : public ::testing::TestWithParam<AccuracyRow> {};
 
 TEST_P(PsoAccuracy, ReachesDocumentedValueWithinBudgetAndStaysInBounds) {
-  const AccuracyRow row = GetParam();
-  for (std::uint64_t seed : {1, 2, 3}) {
-    BoundsChecker checker{TestFunction::Make(row.kind, row.dimension)};
-    Problem problem(checker, testing::RowName(row));
-    PsoOptions options;
-    options.seed = seed;
-    const Summary s = opt::Run(problem, options, Budget(1000 * row.dimension));
-    EXPECT_EQ(s.termination, Termination::kMaxEvaluations) << s.Full();
-    EXPECT_LE(s.evaluations, 1000 * row.dimension);
-    EXPECT_LE(s.best_f, row.pso) << testing::RowName(row) << " seed " << seed;
-    EXPECT_EQ(*checker.outside, 0) << "particles evaluated outside the box";
-    EXPECT_EQ(*checker.seen, static_cast<long>(s.evaluations));
-    EXPECT_DOUBLE_EQ(checker.f.evaluate(s.best_x), s.best_f);
-    std::printf("pso %-13s seed %llu best_f %.4g\n", testing::RowName(row).c_str(),
-                static_cast<unsigned long long>(seed), s.best_f);
-  }
+  testing::ExpectAccuracy<PsoOptions>(GetParam(), GetParam().pso, "pso");
 }
 INSTANTIATE_TEST_SUITE_P(Table, PsoAccuracy, ::testing::ValuesIn(kAccuracyTable),
                          [](const auto& row_info) { return testing::RowName(row_info.param); });

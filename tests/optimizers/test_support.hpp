@@ -2,7 +2,10 @@
 // accuracy table (documented in optimizers/README.md).
 #pragma once
 
+#include <gtest/gtest.h>
+
 #include <atomic>
+#include <cstdio>
 #include <memory>
 #include <string>
 #include <vector>
@@ -63,5 +66,31 @@ inline StoppingOptions Budget(std::uint64_t evaluations) {
 }
 
 inline std::string RowName(const AccuracyRow& r) { return ToString(r.kind) + std::to_string(r.dimension); }
+
+// One accuracy row for an optimizer (GaOptions or PsoOptions, run by
+// opt::Run): for seeds 1..3 with default options and 1000 * n evaluations,
+// the run uses its budget exactly as counted, never evaluates outside the
+// box and reaches `limit`; the best point's value is its own.
+template <class Options>
+void ExpectAccuracy(const AccuracyRow& row, double limit, const char* method) {
+  for (std::uint64_t seed : {1, 2, 3}) {
+    BoundsChecker checker{TestFunction::Make(row.kind, row.dimension)};
+    Problem problem(checker, RowName(row));
+    Options options;
+    options.seed = seed;
+    const Summary s = Run(problem, options, Budget(1000 * row.dimension));
+    EXPECT_EQ(s.termination, Termination::kMaxEvaluations) << s.Full();
+    EXPECT_LE(s.evaluations, 1000 * row.dimension);
+    EXPECT_EQ(s.evaluations, problem.evaluations());
+    EXPECT_LE(s.best_f, limit) << method << " " << RowName(row) << " seed " << seed;
+    EXPECT_EQ(*checker.outside, 0) << "genomes evaluated outside the box";
+    EXPECT_EQ(*checker.seen, static_cast<long>(s.evaluations));
+    EXPECT_TRUE(checker.f.box.Contains(s.best_x));
+    EXPECT_DOUBLE_EQ(checker.f.evaluate(s.best_x), s.best_f);
+    ::testing::Test::RecordProperty(RowName(row) + "_seed" + std::to_string(seed), std::to_string(s.best_f));
+    std::printf("%s %-13s seed %llu best_f %.4g\n", method, RowName(row).c_str(), static_cast<unsigned long long>(seed),
+                s.best_f);
+  }
+}
 
 }  // namespace flctune::opt::testing
