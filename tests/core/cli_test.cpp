@@ -13,6 +13,7 @@
 #include <string>
 
 #include "flctune/core/fld.hpp"
+#include "flctune/core/formats.hpp"
 
 namespace fs = std::filesystem;
 using namespace flctune::core;
@@ -24,13 +25,6 @@ struct Result {
   std::string out;
   std::string err;
 };
-
-std::string Slurp(const fs::path& p) {
-  std::ifstream in(p, std::ios::binary);
-  std::ostringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
 
 fs::path TempDir() {
   const fs::path dir = fs::temp_directory_path() / ("flctune_cli_test_" + std::to_string(::getpid()));
@@ -47,8 +41,8 @@ Result RunCli(const std::string& args) {
   const int status = std::system(command.c_str());
   Result r;
   r.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  r.out = Slurp(out);
-  r.err = Slurp(err);
+  r.out = ReadTextFile(out);
+  r.err = ReadTextFile(err);
   return r;
 }
 
@@ -84,7 +78,7 @@ TEST(Cli, InferReproducesTheFuzzyliteExamples) {
     const fs::path fll = root / (std::string(name) + ".fll"), fld = root / (std::string(name) + ".fld");
     const Result r = RunCli("infer " + Quote(fll) + " --data " + Quote(fld));
     ASSERT_EQ(r.exit_code, 0) << name << ": " << r.err;
-    const double error = MaxError(ReadFld(r.out, "stdout"), ReadFld(Slurp(fld), fld.string()));
+    const double error = MaxError(ReadFld(r.out, "stdout"), ReadFld(ReadTextFile(fld), fld.string()));
     EXPECT_LE(error, 1e-6) << name;
     reproduced += error <= 1e-6;
   }
@@ -100,7 +94,7 @@ TEST(Cli, InferWritesTheOutputFileAtomically) {
                        " -o " + Quote(out));
   ASSERT_EQ(r.exit_code, 0) << r.err;
   EXPECT_TRUE(r.out.empty());
-  const Dataset d = ReadFld(Slurp(out), out.string());
+  const Dataset d = ReadFld(ReadTextFile(out), out.string());
   EXPECT_EQ(d.names, (std::vector<std::string>{"service", "food", "mTip", "tsTip"}));
   EXPECT_EQ(d.rows.size(), 1024u);
   for (const auto& entry : fs::directory_iterator(dir)) {
@@ -156,7 +150,7 @@ TEST(Cli, ExportThenInferGivesTheSameOutputs) {
   if (!fs::is_directory(root)) GTEST_SKIP() << "fuzzylite examples not found";
   const fs::path dir = TempDir();
   const fs::path fll = root / "mamdani/ObstacleAvoidance.fll", fld = root / "mamdani/ObstacleAvoidance.fld";
-  const Dataset expected = ReadFld(Slurp(fld), fld.string());
+  const Dataset expected = ReadFld(ReadTextFile(fld), fld.string());
   for (const char* format : {"fll", "json", "fis", "fcl"}) {
     const fs::path exported = dir / (std::string("exported.") + format);
     const Result e = RunCli(std::string("export ") + Quote(fll) + " --format " + format + " -o " + Quote(exported));

@@ -16,18 +16,12 @@
 #include "flctune/core/evaluate.hpp"
 #include "flctune/core/fld.hpp"
 #include "flctune/core/fll.hpp"
+#include "flctune/core/formats.hpp"
 
 namespace fs = std::filesystem;
 using namespace flctune::core;
 
 namespace {
-
-std::string Slurp(const fs::path& p) {
-  std::ifstream in(p, std::ios::binary);
-  std::ostringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
 
 std::vector<fs::path> ExamplesWithFld() {
   std::vector<fs::path> out;
@@ -80,7 +74,7 @@ TEST(Conformance, FllExamplesReproduceTheirFld) {
       ADD_FAILURE() << name << ": no .fll beside the .fld";
       continue;
     }
-    const std::string fll_text = Slurp(fll);
+    const std::string fll_text = ReadTextFile(fll);
     if (fll_text.find(" Function ") != std::string::npos) {
       // fuzzylite's Function term (a formula) is outside the scope.
       std::printf("  %-45s unsupported (Function term)\n", name.c_str());
@@ -96,7 +90,7 @@ TEST(Conformance, FllExamplesReproduceTheirFld) {
     }
     const std::vector<std::string> problems = engine.Validate();
     EXPECT_TRUE(problems.empty()) << name << ": " << (problems.empty() ? "" : problems.front());
-    const Dataset data = ReadFld(Slurp(fld), fld.string());
+    const Dataset data = ReadFld(ReadTextFile(fld), fld.string());
     const double error = MaxError(engine, data);
     const bool ok = error <= 1e-6;
     passing += ok;

@@ -14,18 +14,12 @@
 #include "flctune/base/random.hpp"
 #include "flctune/core/error.hpp"
 #include "flctune/core/evaluate.hpp"
+#include "flctune/core/formats.hpp"
 
 namespace fs = std::filesystem;
 using namespace flctune::core;
 
 namespace {
-
-std::string Slurp(const fs::path& p) {
-  std::ifstream in(p, std::ios::binary);
-  std::ostringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
 
 const char* kSmall = R"(# leading comment
 Engine: small
@@ -151,7 +145,7 @@ TEST(Fll, EveryFuzzyliteExampleRoundTrips) {
   int count = 0;
   for (const auto& entry : fs::recursive_directory_iterator(root)) {
     if (entry.path().extension() != ".fll") continue;
-    const std::string text = Slurp(entry.path());
+    const std::string text = ReadTextFile(entry.path());
     if (text.find(" Function ") != std::string::npos) continue;  // unsupported term kind
     const Engine e = ReadFll(text, entry.path().string());
     const std::string written = WriteFll(e);
@@ -242,7 +236,7 @@ TEST(Fll, SemanticProblemsParseButFailValidation) {
 TEST(Fll, FixtureWithUnknownTermIsReportedAtItsLine) {
   const fs::path p = fs::path(FLCTUNE_FIXTURES_DIR) / "core" / "bad_unknown_term.fll";
   try {
-    ReadFll(Slurp(p), p.string());
+    ReadFll(ReadTextFile(p), p.string());
     FAIL();
   } catch (const flctune::ParseError& e) {
     EXPECT_EQ(e.line(), 6);
