@@ -44,9 +44,6 @@ std::vector<std::vector<double>> TimedCommunicator::AllToAll(const std::vector<s
   for (const auto& v : to) payload += v.size();
   return Time(payload, [&] { return inner_.AllToAll(to); });
 }
-bool TimedCommunicator::AnyOf(bool mine) {
-  return Time(1, [&] { return inner_.AnyOf(mine); });
-}
 void TimedCommunicator::Abort(int code) {
   inner_.Abort(code);
   std::abort();  // not reached: Abort does not return
@@ -157,11 +154,6 @@ class MpiCommunicator final : public Communicator {
       from.emplace_back(begin, begin + recv_counts[static_cast<std::size_t>(r)]);
     }
     return from;
-  }
-  bool AnyOf(bool mine) override {
-    int in = mine ? 1 : 0, out = 0;
-    Check(MPI_Allreduce(&in, &out, 1, MPI_INT, MPI_LOR, comm_), "MPI_Allreduce");
-    return out != 0;
   }
   void Barrier() override { Check(MPI_Barrier(comm_), "MPI_Barrier"); }
   [[noreturn]] void Abort(int code) override {

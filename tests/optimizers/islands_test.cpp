@@ -86,11 +86,6 @@ class ThreadRanks {
       w_.Wait();
       return from;
     }
-    bool AnyOf(bool mine) override {
-      bool any = false;
-      for (double v : AllGather({mine ? 1.0 : 0.0})) any = any || v != 0.0;
-      return any;
-    }
     void Barrier() override { AllGather({}); }
     [[noreturn]] void Abort(int) override { std::abort(); }
 

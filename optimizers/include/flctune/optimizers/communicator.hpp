@@ -7,7 +7,7 @@
 // the same order (with the same vector lengths where stated), or the program
 // hangs. The island driver and the pool are written so that this holds by
 // construction: decisions that could differ between ranks (stop now? did one
-// rank fail?) go through AnyOf() first.
+// rank fail?) are first made known to every rank with an AllGather.
 //
 //   MpiSession mpi;                                    // MPI_Init ... MPI_Finalize
 //   std::unique_ptr<Communicator> world = mpi.World(); // MPI_COMM_WORLD
@@ -48,8 +48,6 @@ class Communicator {
   // Personalised exchange: `to[d]` (any length) goes to rank d (to.size()
   // == size()); returns what every rank s sent to this one, in rank order.
   virtual std::vector<std::vector<double>> AllToAll(const std::vector<std::vector<double>>& to) = 0;
-  // True on every rank when `mine` is true on at least one rank.
-  virtual bool AnyOf(bool mine) = 0;
   virtual void Barrier() = 0;
   // Ends the whole job NOW with `code` (MPI_Abort): for an error on one rank
   // that the others cannot learn of (they would wait forever in the next
@@ -67,7 +65,6 @@ class SingleProcess final : public Communicator {
   void Broadcast(std::vector<double>&, int) override {}
   std::vector<std::vector<double>> Gather(const std::vector<double>& mine, int) override { return {mine}; }
   std::vector<std::vector<double>> AllToAll(const std::vector<std::vector<double>>& to) override { return to; }
-  bool AnyOf(bool mine) override { return mine; }
   void Barrier() override {}
   [[noreturn]] void Abort(int code) override;
 };
@@ -85,7 +82,6 @@ class TimedCommunicator final : public Communicator {
   void Broadcast(std::vector<double>& data, int root) override;
   std::vector<std::vector<double>> Gather(const std::vector<double>& mine, int root) override;
   std::vector<std::vector<double>> AllToAll(const std::vector<std::vector<double>>& to) override;
-  bool AnyOf(bool mine) override;
   void Barrier() override;
   [[noreturn]] void Abort(int code) override;
 
