@@ -293,10 +293,11 @@ TEST(Islands, PopulationBatchesAreSpreadEvenlyOverTheRanks) {
   }
 }
 
-TEST(Islands, MigrantsReplaceOnlyWorseIndividuals) {
-  // The best migrant a ring island receives is the previous island's best
-  // of that generation; after migration the receiving island's best is at
-  // least as good as what it received when it accepted anything.
+TEST(Islands, AcceptedMigrantsCountTowardsTheIslandsBest) {
+  // Every migration offers finite genomes, and an island that accepted a
+  // migrant ends with a best at least as good as it (the replacement rule
+  // itself, worst individual only and only when better, is GaState::Inject's,
+  // tested in ga_test.cpp).
   IslandOptions isl;
   isl.migration_interval = 1;
   isl.migrants = 3;
