@@ -12,6 +12,7 @@
 #include <vector>
 
 #include "commands.hpp"
+#include "flctune/apps/controller_file.hpp"
 #include "flctune/apps/compare.hpp"
 #include "flctune/core/formats.hpp"
 #include "flctune/base/atomic_file.hpp"
@@ -38,24 +39,28 @@ void RunCompare(const CompareArgs& a) {
     o.robot = rc.robot;
     o.sensor = rc.sensor;
     o.world = rc.world;
+    o.odometry = rc.odometry;
   }
   o.threads = a.threads;
   o.seed = a.seed;
   o.sensor_noise = !a.no_noise;
   o.alpha = a.alpha;
   std::vector<apps::CompareEntry> entries;
+  std::vector<apps::ControllerFile> files;
   std::set<std::string> labels;
   for (const std::string& path : a.controllers) {
     std::string label = std::filesystem::path(path).filename().string();
     if (labels.count(label)) label = path;
     for (int k = 2; labels.count(label); ++k) label = path + "#" + std::to_string(k);
     labels.insert(label);
-    entries.push_back({label, core::ReadRuleSetFile(path)});
+    files.push_back(apps::LoadControllerFile(path));
+    entries.push_back({label, files.back().rules, files.back().pipeline});
   }
   sim::LoadOptions lo;
   lo.robot_radius_m = o.robot.radius_m;
   const std::vector<sim::Scenario> scenarios = sim::LoadScenarioSet(a.scenarios, lo);
   if (scenarios.empty()) throw std::runtime_error(a.scenarios + ": empty scenario set");
+  for (const apps::ControllerFile& f : files) apps::CheckControllerOnScenarios(f, scenarios, o.robot);
   const apps::Comparison c = apps::Compare(entries, scenarios, a.scenarios, o);
   const std::string md = apps::ComparisonMarkdown(c);
   std::printf("%s", md.c_str());
@@ -68,7 +73,7 @@ void RunCompare(const CompareArgs& a) {
 void AddCompareCommand(CLI::App& app) {
   auto args = std::make_shared<CompareArgs>();
   CLI::App* cmd = app.add_subcommand("compare", "Compare controllers on the same episodes with paired statistics");
-  cmd->add_option("controllers", args->controllers, "Rule sets (.fll, .fis, .fcl, .json); the first is the reference")
+  cmd->add_option("controllers", args->controllers, "Controller TOMLs or rule sets (.fll, .fis, .fcl, .json); the first is the reference")
       ->required();
   cmd->add_option("--scenarios", args->scenarios, "Scenario SET (e.g. room:count=100,seed=900) or scenario TOML")
       ->required();

@@ -14,7 +14,6 @@
 
 #include "commands.hpp"
 #include "flctune/base/atomic_file.hpp"
-#include "flctune/sim/fuzzy_controller.hpp"
 #include "sim_cli.hpp"
 
 namespace flctune::cli {
@@ -31,11 +30,8 @@ nlohmann::json Number(double v) { return std::isfinite(v) ? nlohmann::json(v) : 
 
 void RunEval(const EvalArgs& a) {
   const SimSetup s = LoadSimSetup(a.sim);
-  sim::BatchOptions b;
+  sim::BatchOptions b = BatchOptionsFor(s, a.sim);
   b.threads = a.threads;
-  b.noise_seed = a.sim.seed;
-  b.sensor_noise = !a.sim.no_noise;
-  b.world = s.config.world;
   const bool tty = ::isatty(STDERR_FILENO) != 0 && !a.quiet;
   if (tty) {
     b.progress = [](std::size_t done, std::size_t total) {
@@ -45,7 +41,7 @@ void RunEval(const EvalArgs& a) {
     };
   }
   const auto results =
-      sim::RunBatch({sim::MakeFuzzyControllerFactory(s.controller)}, s.scenarios, s.config.robot, s.config.sensor, b);
+      sim::RunBatch({s.factory}, s.scenarios, s.config.robot, s.config.sensor, b);
   const sim::Aggregate g = sim::Summarize(results);
 
   std::printf("controller  %s\nscenarios   %s (%zu)\nrobot       %s\n", a.sim.controller.c_str(), a.sim.scenarios.c_str(),

@@ -1,11 +1,14 @@
 // `flctune render CONTROLLER --scenarios SET --index I -o FILE.svg`: runs one
 // episode and draws it (sim/svg.hpp): obstacles, start, goal, the trajectory
-// coloured by the fusion weight, a few sensor fans. Same noise as `eval`.
+// coloured by the fusion weight, a few sensor fans, and the controller's
+// navigation pipeline (remembered points at the end, the first and last
+// global path, carrots). Same noise as `eval`.
 #include <cstdio>
 #include <memory>
 
 #include "commands.hpp"
 #include "flctune/base/atomic_file.hpp"
+#include "flctune/sim/pipeline.hpp"
 #include "flctune/sim/svg.hpp"
 #include "sim_cli.hpp"
 
@@ -23,11 +26,17 @@ struct RenderArgs {
 void RunRender(const RenderArgs& a) {
   const SimSetup s = LoadSimSetup(a.sim);
   std::vector<sim::TraceRow> trace;
-  const sim::EpisodeResult r = RunTracedEpisode(s, a.sim, a.index, &trace);
+  std::unique_ptr<sim::Controller> controller;
+  const sim::EpisodeResult r = RunTracedEpisode(s, a.sim, a.index, &trace, &controller);
   const sim::Scenario& sc = s.scenarios[static_cast<std::size_t>(a.index)];
   sim::SvgOptions o;
   o.fans = a.fans;
   o.pixels_per_m = a.scale;
+  if (const auto* p = dynamic_cast<const sim::PipelineController*>(controller.get())) {
+    o.memory_points = p->memory().Points();
+    o.first_path = p->guidance().first_path();
+    o.path = p->guidance().path();
+  }
   char title[256];
   std::snprintf(title, sizeof title, "%s: %s after %.1f s", sc.name.c_str(), sim::ToString(r.outcome), r.time_s);
   o.title = title;

@@ -9,7 +9,7 @@
 #include <string>
 #include <vector>
 
-#include "flctune/core/navigation.hpp"
+#include "flctune/apps/controller_file.hpp"
 #include "flctune/sim/episode.hpp"
 #include "flctune/sim/robot_config.hpp"
 #include "flctune/sim/scenario.hpp"
@@ -17,7 +17,7 @@
 namespace flctune::cli {
 
 struct SimArgs {
-  std::string controller;      // rule-set file (.fll, .fis, .fcl, .json)
+  std::string controller;      // controller TOML or rule-set file (.fll, .fis, .fcl, .json)
   std::string scenarios;       // SET: scenario TOML or shorthand (sim/scenario_set.hpp)
   std::string robot;           // robot TOML (configs/robots); empty: TurtleBot2 defaults
   std::uint64_t seed = 1;      // sensor-noise seed
@@ -29,7 +29,8 @@ void AddSimOptions(CLI::App* cmd, SimArgs* args);
 
 struct SimSetup {
   sim::RobotConfig config;
-  std::shared_ptr<const core::NavigationController> controller;
+  apps::ControllerFile controller;  // rule set + pipeline (apps/controller_file.hpp)
+  sim::ControllerFactory factory;   // the controller of one episode
   std::vector<sim::Scenario> scenarios;
 };
 
@@ -37,9 +38,14 @@ struct SimSetup {
 // file:line messages. An empty scenario set is an error.
 SimSetup LoadSimSetup(const SimArgs& args);
 
+// The BatchOptions of `args` (seed, noise, physics, odometry).
+sim::BatchOptions BatchOptionsFor(const SimSetup& setup, const SimArgs& args);
+
 // Runs scenario `index` with a trace; throws std::invalid_argument naming
-// the valid range for a bad index.
+// the valid range for a bad index. `controller` (optional) receives the
+// episode's controller, so that its pipeline state can be drawn.
 sim::EpisodeResult RunTracedEpisode(const SimSetup& setup, const SimArgs& args, long long index,
-                                    std::vector<sim::TraceRow>* trace);
+                                    std::vector<sim::TraceRow>* trace,
+                                    std::unique_ptr<sim::Controller>* controller = nullptr);
 
 }  // namespace flctune::cli

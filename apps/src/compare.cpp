@@ -1,5 +1,7 @@
 #include "flctune/apps/compare.hpp"
 
+#include "flctune/apps/controller_file.hpp"
+
 #include <cmath>
 #include <cstdio>
 #include <memory>
@@ -133,10 +135,11 @@ Comparison Compare(const std::vector<CompareEntry>& controllers, const std::vect
   const auto weight_problems = o.weights.Validate();
   if (!weight_problems.empty()) throw std::invalid_argument(weight_problems.front());
   std::vector<sim::ControllerFactory> factories;
-  const core::NavigationOptions nav = sim::NavigationOptionsFor(o.robot, o.sensor);
   for (const CompareEntry& e : controllers) {
     try {
-      factories.push_back(sim::MakeFuzzyControllerFactory(std::make_shared<const core::NavigationController>(e.engine, nav)));
+      const core::NavigationOptions nav = sim::NavigationOptionsFor(o.robot, o.sensor, e.pipeline.perception);
+      factories.push_back(MakeControllerFactory(std::make_shared<const core::NavigationController>(e.engine, nav),
+                                                e.pipeline, o.robot, o.sensor));
     } catch (const std::exception& ex) {
       throw std::invalid_argument(e.label + ": " + ex.what());
     }
@@ -146,6 +149,7 @@ Comparison Compare(const std::vector<CompareEntry>& controllers, const std::vect
   bo.noise_seed = o.seed;
   bo.sensor_noise = o.sensor_noise;
   bo.world = o.world;
+  bo.odometry = o.odometry;
   bo.progress = o.progress;
   const std::vector<sim::EpisodeResult> results = sim::RunBatch(factories, scenarios, o.robot, o.sensor, bo);
   std::vector<ControllerRow> rows(controllers.size());

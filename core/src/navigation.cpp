@@ -136,7 +136,8 @@ NavigationOutputs NavigationController::Evaluate(const NavigationInputs& in, Nav
   const double left = ResolveSensor(in.sector_left_m, 0, s);
   const double center = ResolveSensor(in.sector_center_m, 1, s);
   const double right = ResolveSensor(in.sector_right_m, 2, s);
-  const double obstacle = std::min({ResolveSensor(in.obstacle_distance_m, 3, s), left, center, right});
+  const double own = ResolveSensor(in.obstacle_distance_m, 3, s);
+  const double obstacle = options_.obstacle_includes_sectors ? std::min({own, left, center, right}) : own;
   s.resolved_[0] = left;
   s.resolved_[1] = center;
   s.resolved_[2] = right;

@@ -51,6 +51,7 @@ void GoalInRobotFrame(const Pose2& pose, const Vec2& goal, double* distance_m, d
 
 std::optional<std::string> Validate(const EpisodeOptions& options, const SensorDef& sensor) {
   if (auto err = Validate(options.world)) return "EpisodeOptions::world: " + *err;
+  if (auto err = Validate(options.odometry)) return "EpisodeOptions::odometry: " + *err;
   if (auto err = Validate(sensor)) return err;
   const double ratio = 1.0 / (sensor.rate_hz * options.world.physics_dt_s);
   if (std::fabs(ratio - std::round(ratio)) > 1e-6 || std::round(ratio) < 1.0) {
@@ -98,7 +99,12 @@ EpisodeResult RunEpisode(const Scenario& scenario, const RobotDef& robot, const 
     res.outcome = Outcome::kSuccess;
     done = true;
   }
-  controller.Reset();
+  WheelOdometry odometry(options.odometry, robot, scenario.start, options.noise_seed, options.noise_key);
+  EpisodeInfo info;
+  info.scenario = &scenario;
+  info.start = scenario.start;
+  info.goal_odom = scenario.goal;
+  controller.Begin(info);
   long long k = 0;
   while (!done) {
     const double t = world.time_s();
@@ -106,7 +112,11 @@ EpisodeResult RunEpisode(const Scenario& scenario, const RobotDef& robot, const 
     const SensorReading reading = range_sensor.Read(world.scene(), pose, options.sensor_noise ? &noise : nullptr);
     Observation obs;
     obs.time_s = t;
-    GoalInRobotFrame(pose, scenario.goal, &obs.goal_distance_m, &obs.goal_heading_rad);
+    obs.odom_pose = odometry.pose();
+    obs.goal_odom = scenario.goal;
+    GoalInRobotFrame(obs.odom_pose, obs.goal_odom, &obs.goal_distance_m, &obs.goal_heading_rad);
+    obs.ray_m = range_sensor.rays_m().data();
+    obs.num_rays = static_cast<int>(range_sensor.rays_m().size());
     obs.subsector_m = reading.subsector_m;
     obs.sector_left_m = reading.sector_left_m;
     obs.sector_center_m = reading.sector_center_m;
@@ -143,6 +153,17 @@ EpisodeResult RunEpisode(const Scenario& scenario, const RobotDef& robot, const 
       row.sector_right_m = obs.sector_right_m;
       row.obstacle_distance_m = obs.obstacle_distance_m;
       row.clearance_m = clearance;
+      row.odom_x_m = obs.odom_pose.x_m;
+      row.odom_y_m = obs.odom_pose.y_m;
+      row.odom_yaw_rad = obs.odom_pose.yaw_rad;
+      row.carrot_x_m = cmd.carrot_x_m;
+      row.carrot_y_m = cmd.carrot_y_m;
+      row.input_goal_distance_m = cmd.input_goal_distance_m;
+      row.input_goal_heading_rad = cmd.input_goal_heading_rad;
+      row.input_sector_left_m = cmd.input_sector_left_m;
+      row.input_sector_center_m = cmd.input_sector_center_m;
+      row.input_sector_right_m = cmd.input_sector_right_m;
+      row.input_obstacle_distance_m = cmd.input_obstacle_distance_m;
       options.trace->push_back(row);
     }
 
@@ -150,6 +171,7 @@ EpisodeResult RunEpisode(const Scenario& scenario, const RobotDef& robot, const 
     for (int s = 0; s < substeps && !done; ++s) {
       world.Step(h);
       const Pose2 next = world.GetPose(id);
+      odometry.Step(world.GetTwist(id), next, h);
       res.path_length_m += std::hypot(next.x_m - pose.x_m, next.y_m - pose.y_m);
       pose = next;
       clearance = static_cast<double>(world.scene().Distance(static_cast<float>(pose.x_m), static_cast<float>(pose.y_m)) - radius);
@@ -192,6 +214,7 @@ std::vector<EpisodeResult> RunBatch(const std::vector<ControllerFactory>& contro
   episode.noise_seed = options.noise_seed;
   episode.sensor_noise = options.sensor_noise;
   episode.world = options.world;
+  episode.odometry = options.odometry;
   if (auto err = Validate(episode, sensor)) throw std::invalid_argument(*err);
   if (options.threads < 0) throw std::invalid_argument("BatchOptions::threads = " + std::to_string(options.threads) + "; must be >= 0");
   for (const Scenario& s : scenarios) ValidateScenario(s);

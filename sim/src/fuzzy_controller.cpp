@@ -49,3 +49,14 @@ core::NavigationOptions NavigationOptionsFor(const RobotDef& robot, const Sensor
 }
 
 }  // namespace flctune::sim
+
+namespace flctune::sim {
+
+core::NavigationOptions NavigationOptionsFor(const RobotDef& robot, const SensorDef& sensor,
+                                             const PerceptionOptions& perception) {
+  core::NavigationOptions o = NavigationOptionsFor(robot, sensor);
+  o.obstacle_includes_sectors = !perception.custom_sectors;
+  return o;
+}
+
+}  // namespace flctune::sim

@@ -68,16 +68,17 @@ RobotConfig ParseRobotConfigToml(const std::string& text, const std::string& fil
   const Reader rd(file);
   RobotConfig cfg;
   std::map<std::string, int> lines;  // field name (as Validate spells it) -> line
-  int robot_line = 1, sensor_line = 1, physics_line = 1;
+  int robot_line = 1, sensor_line = 1, physics_line = 1, odometry_line = 1;
 
   for (auto&& [k, node] : root) {
     const std::string key(k.str());
     if (key == "name") {
       cfg.name = rd.String(node, key);
-    } else if (key == "robot" || key == "sensor" || key == "physics") {
+    } else if (key == "robot" || key == "sensor" || key == "physics" || key == "odometry") {
       if (!node.is_table()) throw ParseError(file, LineOf(node), "'" + key + "' must be a table [" + key + "]");
     } else {
-      throw ParseError(file, LineOf(node), "unknown key or table '" + key + "' (known: name, [robot], [sensor], [physics])");
+      throw ParseError(file, LineOf(node),
+                       "unknown key or table '" + key + "' (known: name, [robot], [sensor], [physics], [odometry])");
     }
   }
 
@@ -156,6 +157,22 @@ RobotConfig ParseRobotConfigToml(const std::string& text, const std::string& fil
     }
   }
 
+  if (const toml::table* t = root["odometry"].as_table()) {
+    odometry_line = LineOf(*t);
+    OdometryDef& o = cfg.odometry;
+    for (auto&& [k, node] : *t) {
+      const std::string key(k.str());
+      lines[key] = LineOf(node);
+      if (key == "drift") {
+        if (!node.is_boolean()) throw ParseError(file, LineOf(node), "drift must be true or false");
+        o.drift = node.value_or(false);
+      } else if (key == "wheel_scale_sigma") o.wheel_scale_sigma = rd.Number(node, key);
+      else if (key == "wheel_speed_sigma") o.wheel_speed_sigma = rd.Number(node, key);
+      else rd.Unknown(node, "odometry", key, "drift, wheel_scale_sigma, wheel_speed_sigma");
+    }
+  }
+
+  if (auto err = Validate(cfg.odometry)) ThrowAt(file, *err, lines, odometry_line);
   if (auto err = Validate(cfg.robot)) ThrowAt(file, *err, lines, robot_line);
   if (auto err = Validate(cfg.sensor)) ThrowAt(file, *err, lines, sensor_line);
   EpisodeOptions eo;

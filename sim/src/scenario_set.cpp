@@ -16,6 +16,7 @@
 #include "flctune/core/error.hpp"
 #include "flctune/sim/generators.hpp"
 #include "flctune/sim/grid.hpp"
+#include "flctune/sim/guidance.hpp"
 #include "flctune/sim/map_import.hpp"
 #include "flctune/sim/sdf_import.hpp"
 
@@ -406,6 +407,7 @@ void LoadBarn(Params& p, const LoadOptions& lo, const std::string& base_dir, std
   }
   for (const std::string& f : files) {
     Scenario sc = BarnScenario(f, proto);
+    sc.map_known = false;  // the challenge gives no map
     Finalise(p, lo, sc);
     out->push_back(std::move(sc));
   }
@@ -691,6 +693,7 @@ std::vector<Scenario> ParseScenarioSetToml(const std::string& text, const std::s
     else LoadMap(p, lo, base_dir, &out);
   }
   if (out.empty()) throw ParseError(file, 0, "the set defines no scenario (add [[room]], [[barn]], [[scenario]], ...)");
+  AttachPriorMapCaches(out);
   return out;
 }
 
@@ -700,7 +703,11 @@ std::vector<Scenario> LoadScenarioSet(const std::string& spec, const LoadOptions
   if (colon != std::string::npos) {
     const std::string kind = spec.substr(0, colon);
     for (const char* k : kKinds) {
-      if (kind == k) return LoadShorthand(spec, kind, spec.substr(colon + 1), lo);
+      if (kind == k) {
+        std::vector<Scenario> out = LoadShorthand(spec, kind, spec.substr(colon + 1), lo);
+        AttachPriorMapCaches(out);
+        return out;
+      }
     }
     // Not a known kind: a path with a colon, or a typo.
     std::error_code ec;
@@ -712,7 +719,11 @@ std::vector<Scenario> LoadScenarioSet(const std::string& spec, const LoadOptions
     }
   }
   for (const char* k : kKinds) {
-    if (spec == k) return LoadShorthand(spec, spec, "", lo);
+    if (spec == k) {
+      std::vector<Scenario> out = LoadShorthand(spec, spec, "", lo);
+      AttachPriorMapCaches(out);
+      return out;
+    }
   }
   const std::string path = Resolve(spec, lo.base_dir);
   std::ifstream in(path, std::ios::binary);

@@ -128,6 +128,31 @@ std::string RenderSvg(const Scenario& s, const std::vector<TraceRow>& trace, con
     }
     out << "</g>\n";
   }
+  // Pipeline overlays: memory, paths, carrots.
+  const auto polyline = [&](const std::vector<Vec2>& pts, const char* id, const char* style) {
+    if (pts.size() < 2) return;
+    out << "<polyline id=\"" << id << "\" fill=\"none\" " << style << " points=\"";
+    for (const Vec2& p : pts) out << Num(f.X(p.x_m)) << "," << Num(f.Y(p.y_m)) << " ";
+    out << "\"/>\n";
+  };
+  polyline(o.first_path, "first_path", "stroke=\"#888888\" stroke-width=\"2\" stroke-dasharray=\"6 4\"");
+  polyline(o.path, "path", "stroke=\"#2ca02c\" stroke-width=\"2\"");
+  if (!o.memory_points.empty()) {
+    out << "<g id=\"memory\" fill=\"#7b2cbf\" stroke=\"none\">\n";
+    for (const Vec2& p : o.memory_points) {
+      out << "<circle cx=\"" << Num(f.X(p.x_m)) << "\" cy=\"" << Num(f.Y(p.y_m)) << "\" r=\"2\"/>\n";
+    }
+    out << "</g>\n";
+  }
+  bool carrot_group = false;
+  for (std::size_t i = 0; i < trace.size(); i += 15) {
+    if (!std::isfinite(trace[i].carrot_x_m)) continue;
+    if (!carrot_group) out << "<g id=\"carrots\" fill=\"#ff7f0e\" stroke=\"none\">\n";
+    carrot_group = true;
+    out << "<circle cx=\"" << Num(f.X(trace[i].carrot_x_m)) << "\" cy=\"" << Num(f.Y(trace[i].carrot_y_m))
+        << "\" r=\"3\"/>\n";
+  }
+  if (carrot_group) out << "</g>\n";
   // Trajectory, one segment per control step coloured by x.
   if (trace.size() >= 2) {
     out << "<g id=\"trajectory\" stroke-width=\"3\" stroke-linecap=\"round\">\n";

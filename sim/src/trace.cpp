@@ -20,7 +20,10 @@ const std::vector<Field>& Fields() {
       &TraceRow::cmd_v_mps, &TraceRow::cmd_w_radps, &TraceRow::tracking_v_mps, &TraceRow::tracking_w_radps,
       &TraceRow::avoid_v_mps, &TraceRow::avoid_w_radps, &TraceRow::fusion, &TraceRow::goal_distance_m,
       &TraceRow::goal_heading_rad, &TraceRow::sector_left_m, &TraceRow::sector_center_m, &TraceRow::sector_right_m,
-      &TraceRow::obstacle_distance_m, &TraceRow::clearance_m};
+      &TraceRow::obstacle_distance_m, &TraceRow::clearance_m, &TraceRow::odom_x_m, &TraceRow::odom_y_m,
+      &TraceRow::odom_yaw_rad, &TraceRow::carrot_x_m, &TraceRow::carrot_y_m, &TraceRow::input_goal_distance_m,
+      &TraceRow::input_goal_heading_rad, &TraceRow::input_sector_left_m, &TraceRow::input_sector_center_m,
+      &TraceRow::input_sector_right_m, &TraceRow::input_obstacle_distance_m};
   return f;
 }
 
@@ -55,7 +58,9 @@ const std::vector<std::string>& TraceColumns() {
   static const std::vector<std::string> c = {
       "time_s", "x_m", "y_m", "yaw_rad", "v_mps", "w_radps", "cmd_v_mps", "cmd_w_radps", "tracking_v_mps",
       "tracking_w_radps", "avoid_v_mps", "avoid_w_radps", "fusion", "goal_distance_m", "goal_heading_rad",
-      "sector_left_m", "sector_center_m", "sector_right_m", "obstacle_distance_m", "clearance_m"};
+      "sector_left_m", "sector_center_m", "sector_right_m", "obstacle_distance_m", "clearance_m", "odom_x_m",
+      "odom_y_m", "odom_yaw_rad", "carrot_x_m", "carrot_y_m", "input_goal_distance_m", "input_goal_heading_rad",
+      "input_sector_left_m", "input_sector_center_m", "input_sector_right_m", "input_obstacle_distance_m"};
   return c;
 }
 

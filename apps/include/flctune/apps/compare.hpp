@@ -27,18 +27,21 @@
 #include "flctune/apps/statistics.hpp"
 #include "flctune/core/engine.hpp"
 #include "flctune/sim/episode.hpp"
+#include "flctune/sim/pipeline.hpp"
 
 namespace flctune::apps {
 
 struct CompareEntry {
   std::string label;    // e.g. the file name; unique labels read best
   core::Engine engine;  // a navigation-schema engine
+  sim::PipelineOptions pipeline;  // the navigation pipeline around it (default: none)
 };
 
 struct CompareOptions {
   sim::RobotDef robot;
   sim::SensorDef sensor = sim::DepthCameraNearMode();
   sim::WorldDef world;
+  sim::OdometryDef odometry;    // the robot's pose estimate (default: the true pose)
   bool sensor_noise = true;
   std::uint64_t seed = 1;       // noise seed of every episode, and the bootstrap seed
   int threads = 0;              // OpenMP threads; 0 = OpenMP default

@@ -50,6 +50,7 @@ enum class Purpose : std::uint32_t {
   kMigration = 5,      // island model
   kBootstrap = 6,      // statistics
   kCampaign = 7,       // campaign-level choices (e.g. per-generation training subsets)
+  kOdometryNoise = 8,  // wheel-odometry drift: (episode key, physics step, 0)
 };
 
 struct StreamKey {

@@ -17,7 +17,8 @@
 //          blind_spot_memory_s ago -> min_range_m   (entered the blind spot)
 //        NaN otherwise            -> max_range_m   (nothing in range)
 //      obstacle_distance := min(its own resolved value, the three sectors)
-//      so a sector that went blind also counts as the nearest obstacle.
+//      so a sector that went blind also counts as the nearest obstacle
+//      (unless obstacle_includes_sectors is off: then its own value alone).
 //      Every call advances the memory's clock by control_period_s.
 //   2. goal inputs: a non-finite goal_distance is taken as 0 (stop: the
 //      tracking block's Zero set), a non-finite goal_heading as 0; a finite
@@ -82,6 +83,12 @@ struct NavigationOptions {
   // 110 deg/s = 1.92 rad/s, which the hand-made rule set stays under). > 0.
   double max_speed_mps = 0.70;
   double max_turn_rate_radps = 3.141592653589793;
+  // obstacle_distance is the minimum of its own reading and the three
+  // sectors (the paper's sensor: the sectors lie inside the field of view
+  // that obstacle_distance covers). Off when a perception stage gives
+  // obstacle_distance its own window, which may be narrower than sectors
+  // that reach beside the robot (sim/perception.hpp). Default true.
+  bool obstacle_includes_sectors = true;
 
   // Every violated rule, e.g. "NavigationOptions::min_range_m = -1; must be
   // > 0"; empty when valid.

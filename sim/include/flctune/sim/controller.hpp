@@ -9,7 +9,7 @@
 //     sim::Command Act(const sim::Observation& o) override { return {0.3, 0.5 * o.goal_heading_rad}; }
 //   };
 //
-// A Controller may keep state between steps (Reset() is called at the start
+// A Controller may keep state between steps (Begin() is called at the start
 // of each episode) and is used by one thread at a time; the batch runner
 // makes one per episode through a ControllerFactory. The fuzzy controller of
 // the paper is fuzzy_controller.hpp.
@@ -36,24 +36,59 @@ struct Observation {
   double obstacle_distance_m = 0.0;  // min over the field of view
   double v_mps = 0.0;              // measured (actual) forward speed
   double w_radps = 0.0;            // measured (actual) yaw rate, + = left
+  // The pose estimate in the odometry frame (odometry.hpp; the true pose
+  // unless the robot's odometry drifts) and the goal in that frame. The
+  // goal distance and heading above are computed from these two.
+  Pose2 odom_pose;
+  Vec2 goal_odom;
+  // The reading's rays (sensor.hpp): range [m] from the sensor origin, NaN
+  // when invalid, rightmost first; num_rays of them. Valid during Act only.
+  const double* ray_m = nullptr;
+  int num_rays = 0;
+};
+
+// What a controller may know of an episode before its first step. The
+// scenario is there for the stages that are allowed a prior map (guidance
+// mode "map", pipeline.hpp); a controller that must not use a map ignores it.
+struct EpisodeInfo {
+  const Scenario* scenario = nullptr;  // never null when called by the episode runner
+  Pose2 start;                         // the odometry frame's origin pose (= the true start)
+  Vec2 goal_odom;                      // the goal in the odometry frame
 };
 
 struct Command {
   double v_mps = 0.0;    // requested forward speed; clamped by the drive model
   double w_radps = 0.0;  // requested yaw rate, + = left; clamped by the drive model
-  // Diagnostics for traces (the paper's Fig. 11); NaN when the controller
-  // has no such stage. Never used to drive the robot.
+  // Diagnostics for traces (the paper's Fig. 11) and renders; NaN when the
+  // controller has no such stage. Never used to drive the robot.
   double tracking_v_mps = std::numeric_limits<double>::quiet_NaN();
   double tracking_w_radps = std::numeric_limits<double>::quiet_NaN();
   double avoid_v_mps = std::numeric_limits<double>::quiet_NaN();
   double avoid_w_radps = std::numeric_limits<double>::quiet_NaN();
   double fusion = std::numeric_limits<double>::quiet_NaN();  // x in [0, 1]: weight of tracking
+  // The navigation pipeline's stages (pipeline.hpp): the carrot the local
+  // controller steers to (odometry frame), and the inputs the local
+  // controller saw after perception (sectors from memory) and guidance.
+  double carrot_x_m = std::numeric_limits<double>::quiet_NaN();
+  double carrot_y_m = std::numeric_limits<double>::quiet_NaN();
+  double input_goal_distance_m = std::numeric_limits<double>::quiet_NaN();
+  double input_goal_heading_rad = std::numeric_limits<double>::quiet_NaN();
+  double input_sector_left_m = std::numeric_limits<double>::quiet_NaN();
+  double input_sector_center_m = std::numeric_limits<double>::quiet_NaN();
+  double input_sector_right_m = std::numeric_limits<double>::quiet_NaN();
+  double input_obstacle_distance_m = std::numeric_limits<double>::quiet_NaN();
 };
 
 class Controller {
  public:
   virtual ~Controller() = default;
-  // Called before the first step of every episode. Must not throw.
+  // Called by the episode runner before the first step of every episode;
+  // the default forgets the previous episode through Reset(). Must not throw.
+  virtual void Begin(const EpisodeInfo& info) {
+    (void)info;
+    Reset();
+  }
+  // Forgets all per-episode state. Must not throw.
   virtual void Reset() {}
   // One control step. Must not throw and should not allocate.
   virtual Command Act(const Observation& observation) = 0;

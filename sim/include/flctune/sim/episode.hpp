@@ -5,15 +5,21 @@
 //   world = World(scenario); robot at scenario.start; t = 0; k = 0
 //   loop:
 //     reading  = sensor.Read(scene at t, pose, Stream{seed, kSensorNoise, noise_key, k, 0})
-//     command  = controller.Act(Observation{goal, reading, measured v and w, t})
+//     command  = controller.Act(Observation{goal from the odometry pose, reading,
+//                                           odometry pose, measured v and w, t})
 //     repeat round(T / h) times (2 at 30 Hz / 60 Hz):
 //       world.Step(h)                            (drive model, exact arc, Box2D contacts)
+//       odometry.Step(actual twist, pose, h)     (odometry.hpp: the true pose unless it drifts)
 //       collision if bumper contact or clearance <= 0; success if |pose - goal| <= tolerance
 //       (the first event ends the episode; checks run after every physics step)
 //     timeout if t >= scenario.timeout_s;  k += 1
 //
+// Before the first step the controller's Begin() gets the scenario, the start
+// and the goal in the odometry frame (controller.hpp EpisodeInfo).
+//
 // Determinism: the only random draws are the sensor noise, keyed by
-// (noise_seed, noise_key, control step); a result is a pure function of
+// (noise_seed, noise_key, control step), and the odometry drift when it is
+// on (odometry.hpp, the same key words); a result is a pure function of
 // (scenario, robot, sensor, controller, options), whatever the thread.
 #pragma once
 
@@ -25,6 +31,7 @@
 
 #include "flctune/sim/controller.hpp"
 #include "flctune/sim/metrics.hpp"
+#include "flctune/sim/odometry.hpp"
 #include "flctune/sim/robot.hpp"
 #include "flctune/sim/scenario.hpp"
 #include "flctune/sim/sensor.hpp"
@@ -46,6 +53,14 @@ struct TraceRow {
   double sector_left_m = 0.0, sector_center_m = 0.0, sector_right_m = 0.0;
   double obstacle_distance_m = 0.0;
   double clearance_m = 0.0;                     // analytic, robot surface to nearest obstacle
+  // The odometry estimate, and the navigation pipeline's diagnostics
+  // (pipeline.hpp; NaN without a pipeline): the carrot and the inputs the
+  // local controller saw after perception and guidance.
+  double odom_x_m = 0.0, odom_y_m = 0.0, odom_yaw_rad = 0.0;
+  double carrot_x_m = 0.0, carrot_y_m = 0.0;
+  double input_goal_distance_m = 0.0, input_goal_heading_rad = 0.0;
+  double input_sector_left_m = 0.0, input_sector_center_m = 0.0, input_sector_right_m = 0.0;
+  double input_obstacle_distance_m = 0.0;
 };
 
 struct EpisodeOptions {
@@ -53,6 +68,7 @@ struct EpisodeOptions {
   std::uint64_t noise_key = 0;   // episode key (e.g. scenario index): same key, same noise
   bool sensor_noise = true;      // false: noiseless readings
   WorldDef world;                // physics step; must divide the control period
+  OdometryDef odometry;          // the pose estimate the controller gets (default: the true pose)
   // Optional per-step trace sink (not owned); cleared, then one row appended
   // per control step. Reserve it to keep the loop allocation-free.
   std::vector<TraceRow>* trace = nullptr;
@@ -81,6 +97,7 @@ struct BatchOptions {
   std::vector<std::uint64_t> noise_keys;
   bool sensor_noise = true;
   WorldDef world;
+  OdometryDef odometry;
   // Called after each finished episode with (done, total) from a worker
   // thread, serialised by the runner; may be empty.
   std::function<void(std::size_t, std::size_t)> progress;

@@ -14,6 +14,7 @@
 
 #include "flctune/core/navigation.hpp"
 #include "flctune/sim/controller.hpp"
+#include "flctune/sim/perception.hpp"
 #include "flctune/sim/robot.hpp"
 #include "flctune/sim/sensor.hpp"
 
@@ -38,5 +39,9 @@ ControllerFactory MakeFuzzyControllerFactory(std::shared_ptr<const core::Navigat
 // control period, the robot's speed and turn-rate limits; the blind-spot
 // memory keeps the core defaults.
 core::NavigationOptions NavigationOptionsFor(const RobotDef& robot, const SensorDef& sensor);
+// ... behind a perception stage: with custom sectors, obstacle_distance keeps
+// its own window (core::NavigationOptions::obstacle_includes_sectors off).
+core::NavigationOptions NavigationOptionsFor(const RobotDef& robot, const SensorDef& sensor,
+                                             const PerceptionOptions& perception);
 
 }  // namespace flctune::sim

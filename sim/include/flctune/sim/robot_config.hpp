@@ -14,6 +14,8 @@
 //   [physics] hz (physics steps per second; 1/hz must divide the control period),
 //             contact_gate_m (<= 0: step Box2D every time, world.hpp),
 //             velocity_iterations, position_iterations
+//   [odometry] drift (false: the true pose), wheel_scale_sigma, wheel_speed_sigma
+//             (odometry.hpp)
 //
 // Errors are flctune::ParseError with what() = "file:line: message": TOML
 // syntax, unknown table or key, wrong value type, and a value the defs'
@@ -23,6 +25,7 @@
 #include <string>
 
 #include "flctune/core/error.hpp"
+#include "flctune/sim/odometry.hpp"
 #include "flctune/sim/robot.hpp"
 #include "flctune/sim/sensor.hpp"
 #include "flctune/sim/world.hpp"
@@ -34,6 +37,7 @@ struct RobotConfig {
   RobotDef robot;
   SensorDef sensor;
   WorldDef world;
+  OdometryDef odometry;  // default: the controller gets the true pose
 };
 
 // Throws flctune::ParseError (also when the file cannot be read: line 0).

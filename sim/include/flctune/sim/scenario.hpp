@@ -7,10 +7,13 @@
 // Box2D world by the episode runner.
 #pragma once
 
+#include <memory>
 #include <string>
 #include <vector>
 
 namespace flctune::sim {
+
+class PriorMapCache;  // guidance.hpp
 
 struct Vec2 {
   double x_m = 0.0;
@@ -59,6 +62,16 @@ struct Scenario {
   // robot's inflated radius on an occupancy grid (static obstacles); used for
   // the path ratio and the optimal time. Negative when not computed.
   double shortest_path_m = -1.0;
+
+  // Whether a robot may be given this world's static obstacles as a map
+  // (guidance mode "map", guidance.hpp). False for the BARN worlds, whose
+  // challenge rules give no map.
+  bool map_known = true;
+  // Planning maps of the static obstacles, built on first use and shared by
+  // every copy of this scenario (and so by every genome and thread); null:
+  // each episode builds its own. Derived data: never part of the scenario's
+  // identity.
+  std::shared_ptr<PriorMapCache> prior_maps;
 };
 
 }  // namespace flctune::sim

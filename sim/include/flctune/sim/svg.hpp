@@ -20,6 +20,12 @@ struct SvgOptions {
   double pixels_per_m = 60.0;  // scale; (0, 1000]
   int fans = 6;                // sensor fans along the trajectory; [0, 100]
   std::string title;           // drawn top-left when not empty
+  // Navigation-pipeline overlays (pipeline.hpp), each drawn when not empty:
+  // the obstacle memory at the end (purple dots), the episode's first global
+  // path (grey, dashed) and its last (green), and the carrot of every 15th
+  // trace row (orange dots; rows with a finite carrot_x_m).
+  std::vector<Vec2> memory_points;
+  std::vector<Vec2> first_path, path;
 };
 
 // A complete SVG document. `trace` may be empty (the scenario alone).

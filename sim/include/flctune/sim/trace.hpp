@@ -6,7 +6,13 @@
 //   time_s, x_m, y_m, yaw_rad, v_mps, w_radps, cmd_v_mps, cmd_w_radps,
 //   tracking_v_mps, tracking_w_radps, avoid_v_mps, avoid_w_radps, fusion,
 //   goal_distance_m, goal_heading_rad, sector_left_m, sector_center_m,
-//   sector_right_m, obstacle_distance_m, clearance_m
+//   sector_right_m, obstacle_distance_m, clearance_m, odom_x_m, odom_y_m,
+//   odom_yaw_rad, carrot_x_m, carrot_y_m, input_goal_distance_m,
+//   input_goal_heading_rad, input_sector_left_m, input_sector_center_m,
+//   input_sector_right_m, input_obstacle_distance_m
+// (the odometry estimate, and what the local controller saw after the
+// navigation pipeline's perception and guidance, pipeline.hpp; NaN where the
+// controller has no such stage)
 #pragma once
 
 #include <iosfwd>
