@@ -17,6 +17,7 @@
 #include "flctune/sim/generators.hpp"
 #include "flctune/sim/grid.hpp"
 #include "flctune/sim/map_import.hpp"
+#include "flctune/sim/map_sampling.hpp"
 #include "flctune/sim/sdf_import.hpp"
 
 namespace flctune::sim {
@@ -437,9 +438,50 @@ void LoadSdf(Params& p, const LoadOptions& lo, const std::string& base_dir, std:
   out->push_back(std::move(sc));
 }
 
+// [[map]] / map: without start or goal: sample count pairs (map_sampling.hpp).
+const char* const kMapStartGoalKeys[] = {"start", "goal", "start_x", "start_y", "start_yaw", "goal_x", "goal_y"};
+const char* const kMapSamplingKeys[] = {"count", "seed", "first", "clearance_m", "min_path_m", "max_path_m", "max_attempts"};
+
+void LoadSampledMap(Params& p, const LoadOptions& lo, const std::string& path, const std::string& base_dir,
+                    std::vector<Scenario>* out) {
+  MapSamplingOptions so;
+  so.grid.robot_radius_m = lo.robot_radius_m;
+  so.grid.resolution_m = lo.resolution_m;
+  const Batch b = ReadBatch(p);
+  so.seed = static_cast<std::uint64_t>(b.seed);
+  p.Double("clearance_m", &so.clearance_m);
+  p.Double("min_path_m", &so.min_path_m);
+  p.Double("max_path_m", &so.max_path_m);
+  p.Double("goal_tolerance_m", &so.goal_tolerance_m);
+  if (p.Double("timeout_s", &so.timeout_s) && !(so.timeout_s > 0.0)) {
+    p.FailKey("timeout_s", "timeout_s must be > 0 (omit it for max(60, 4 * shortest path / 0.3 m/s))");
+  }
+  p.IntIn("max_attempts", &so.max_attempts, 1, 10000);
+  MapImportOptions mo;
+  p.Bool("unknown_is_occupied", &mo.unknown_is_occupied);
+  p.String("name", &so.name);
+  p.Finish();
+  if (auto e = Validate(so)) p.Fail(p.line(), *e);
+  const std::string resolved = Resolve(path, base_dir);
+  const ImportedMap m = ImportMap(resolved, mo);  // once for all `count` scenarios
+  std::vector<Scenario> s = Located(p, [&] {
+    return SampleMapScenarios(m, resolved, so, static_cast<std::uint64_t>(b.first), static_cast<std::uint64_t>(b.count));
+  });
+  for (Scenario& sc : s) out->push_back(std::move(sc));
+}
+
 void LoadMap(Params& p, const LoadOptions& lo, const std::string& base_dir, std::vector<Scenario>* out) {
   std::string path, name;
   if (!p.String("path", &path)) p.Fail(p.line(), "map needs a path to a map_server YAML file");
+  if (std::none_of(std::begin(kMapStartGoalKeys), std::end(kMapStartGoalKeys), [&](const char* k) { return p.Contains(k); })) {
+    return LoadSampledMap(p, lo, path, base_dir, out);
+  }
+  for (const char* k : kMapSamplingKeys) {
+    if (p.Contains(k)) {
+      p.FailKey(k, std::string("'") + k + "' samples start/goal pairs; give either start and goal (one scenario) or " +
+                       "count/seed without them (sampling)");
+    }
+  }
   Pose2 start;
   Vec2 goal;
   ReadStartGoal(p, &start, &goal);

@@ -8,6 +8,17 @@
 //         barn:PATH[,first=N][,count=K]              (a world file, or a folder of world_N.world)
 //         sdf:PATH,start_x=..,start_y=..[,start_yaw=..],goal_x=..,goal_y=..
 //         map:PATH.yaml,start_x=..,start_y=..[,start_yaw=..],goal_x=..,goal_y=..
+//         map:PATH.yaml,count=N,seed=S[,first=..][,min_path_m=..][,max_path_m=..][,clearance_m=..]
+//             [,timeout_s=..][,goal_tolerance_m=..][,max_attempts=..][,unknown_is_occupied=..]
+//       map: with a start and a goal is one scenario; without them it samples
+//       `count` start/goal pairs on the map (map_sampling.hpp): start and goal
+//       clearance_m = 0.3 m beyond the robot radius from the obstacles and
+//       the map's edge, shortest path in [min_path_m = 3, max_path_m = unlimited] m, start yaw
+//       uniform, timeout_s = max(60, 4 * shortest path / 0.3 m/s) unless given,
+//       max_attempts = 100 draws per scenario, names "map/STEM:seed=S/i"
+//       (i = first .. first + count - 1; scenario i does not depend on count).
+//       The map is imported once for all of them. Mixing start/goal with the
+//       sampling keys is an error.
 //       Relative paths resolve against LoadOptions::base_dir (empty: the
 //       current directory). count defaults to 10 and seed to 1.
 //   (b) a set TOML file (configs/scenarios/*.toml). Arrays of tables, loaded
@@ -22,6 +33,10 @@
 //                       use_state_poses = false, name
 //         [[map]]       path = "map.yaml"   start = [x, y, yaw]  goal = [x, y]
 //                       goal_tolerance_m, timeout_s, unknown_is_occupied = true, name
+//         [[map]]       path = "map.yaml"   count = 20  seed = 1     # sampled: no start/goal
+//                       first = 0, clearance_m = 0.3, min_path_m = 3.0, max_path_m (unlimited),
+//                       timeout_s (from the path), goal_tolerance_m = 0.25, max_attempts = 100,
+//                       unknown_is_occupied = true, name (prefix of "NAME:seed=S/i")
 //         [[scenario]]  name, start = [x, y, yaw], goal = [x, y],
 //                       min_corner = [x, y], max_corner = [x, y] (default: bounds + 1 m),
 //                       goal_tolerance_m = 0.25, timeout_s = 60
@@ -40,7 +55,8 @@
 //
 // Errors: flctune::ParseError, what() = "file:line: message" for TOML (unknown
 // key with its line and a suggestion, wrong type, count = 0, empty set,
-// unknown table such as [[rooom]], bad importer input, unreachable goal), and
+// unknown table such as [[rooom]], bad importer input, unreachable goal, a
+// sampled map with no free space for the robot or whose attempts run out), and
 // "SPEC: message" for a shorthand (the spec string in place of the file).
 // Generator options that fail Validate() are reported with the same location.
 #pragma once
