@@ -110,7 +110,8 @@ void AddScenariosCommand(CLI::App& app) {
       "List and describe a scenario set: name, source, obstacle and moving counts, start, goal, shortest path.\n"
       "SET: a set TOML (configs/scenarios/*.toml) or a shorthand: room:count=N,seed=S[,key=value...], "
       "corridor:..., dynamic:..., barn:PATH[,first=N,count=K], sdf:PATH,start_x=..,start_y=..,goal_x=..,goal_y=.., "
-      "map:PATH.yaml,start_x=..,...");
+      "map:PATH.yaml,start_x=..,... (one scenario) or map:PATH.yaml,count=N,seed=S[,min_path_m=..,max_path_m=..,"
+      "clearance_m=..] (N sampled start/goal pairs)");
   cmd->add_option("set", args->set, "scenario set: TOML file or shorthand")->required();
   cmd->add_flag("--json", args->json, "print JSON instead of a table");
   cmd->add_flag("--obstacles", args->with_obstacles, "with --json: also list every obstacle (same keys as [[scenario.obstacle]])");
