@@ -38,11 +38,12 @@
 // name the map: two maps sampled with the same seed use the same random
 // numbers (e.g. the same start yaws), so give each map its own seed.
 //
-// Timeout when not given: a robot averaging 0.3 m/s (under half the Kobuki's
-// 0.7 m/s limit; the hand-made FLC averages about 0.5 m/s in the test rooms)
-// needs path / 0.3 s; the factor 4 leaves room for detours (path ratio up to
-// about 2) and slowing in doorways; the 60 s floor is the room/corridor
-// default, so short pairs are judged as rooms are.
+// Timeout when not given: max(60, 4 * path / 0.3 m/s). The hand-made FLC's
+// successful episodes on 20 sampled playground pairs (seed 5) made good
+// shortest_path_m / time_s = 0.17-0.48 m/s, median 0.34 m/s; 4 x path / 0.3
+// gives the slowest of them 2.3 x its time, room for detours and for slowing
+// in doorways, while a stuck robot does not run for ever. The 60 s floor is
+// the room/corridor default, so short pairs are judged as rooms are.
 //
 // Bounded work: two grid builds and one O(N) labelling per map, then per
 // attempt two clearance checks over the obstacles and at most one
