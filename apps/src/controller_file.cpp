@@ -62,6 +62,9 @@ void ReadPerception(Reader& root, const std::string& file, sim::PerceptionOption
       *angle_fields[k] = deg * kDeg;
     }
   }
+  if (r.Double("obstacle_band_m", o.obstacle_band_m) && !o.custom_sectors) {
+    r.Fail("obstacle_band_m", "needs sectors = \"custom\"");
+  }
   if (auto e = sim::Validate(o)) {
     static const std::map<std::string, std::string> keys = {
         {"center_half_rad", "center_deg"}, {"side_outer_rad", "outer_deg"}, {"obstacle_half_rad", "obstacle_deg"}};
@@ -167,7 +170,7 @@ std::string WriteControllerToml(const std::string& description, const std::strin
     << "\ncapacity = " << p.capacity << "\nsectors = " << Quote(p.custom_sectors ? "custom" : "sensor") << "\n";
   if (p.custom_sectors) {
     o << "center_deg = " << F(p.center_half_rad / kDeg) << "\nouter_deg = " << F(p.side_outer_rad / kDeg)
-      << "\nobstacle_deg = " << F(p.obstacle_half_rad / kDeg) << "\n";
+      << "\nobstacle_deg = " << F(p.obstacle_half_rad / kDeg) << "\nobstacle_band_m = " << F(p.obstacle_band_m) << "\n";
   }
   o << "\n[guidance]\nmode = " << Quote(sim::ToString(g.mode)) << "\nlookahead_m = " << F(g.lookahead_m)
     << "\nobserve_in_map_mode = " << B(g.observe_in_map_mode) << "\nupdate_period_s = " << F(g.update_period_s)

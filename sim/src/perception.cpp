@@ -50,6 +50,9 @@ std::optional<std::string> Validate(const PerceptionOptions& o) {
     if (!(o.obstacle_half_rad > 0.0 && o.obstacle_half_rad <= kPi + 1e-12)) {
       return Bad("obstacle_half_rad", o.obstacle_half_rad, "must be in (0, pi]");
     }
+    if (!(o.obstacle_band_m >= 0.0 && o.obstacle_band_m <= 5.0)) {
+      return Bad("obstacle_band_m", o.obstacle_band_m, "must be in [0, 5]");
+    }
   }
   return std::nullopt;
 }
@@ -134,10 +137,11 @@ SectorInputs ObstacleMemory::Update(const Observation& o) {
   const double fov_cos = std::cos(std::min(half_fov, kPi)), fov_sin = std::sin(std::min(half_fov, kPi));
   const double range2 = options_.memory_range_m * options_.memory_range_m;
   double best[4] = {kInf, kInf, kInf, kInf};  // left, centre, right, obstacle (squared ranges)
+  const double band = options_.custom_sectors ? options_.obstacle_band_m : 0.0;
 
   const auto add = [&](double lx, double ly, double r2) {
     const double ay = std::fabs(ly);
-    if (Within(lx, ay, ob_cos_, ob_sin_) && r2 < best[3]) best[3] = r2;
+    if (r2 < best[3] && Within(lx, ay, ob_cos_, ob_sin_) && (band <= 0.0 || (lx >= 0.0 && ay <= band))) best[3] = r2;
     int k;
     if (Within(lx, ay, c_cos_, c_sin_)) {
       k = 1;

@@ -26,7 +26,9 @@
 //               origin of the points and this frame's hits whose bearing
 //               lies in [c, o] / [-c, c] / [-o, -c] (c = center_half_rad,
 //               o = side_outer_rad, + = left); obstacle_distance = the same
-//               minimum over [-obstacle_half_rad, obstacle_half_rad]. NaN
+//               minimum over [-obstacle_half_rad, obstacle_half_rad] (and,
+//               with obstacle_band_m > 0, over the points ahead within that
+//               lateral distance of the sensor axis only). NaN
 //               where nothing is there (the controller's NaN policy then
 //               says "far").
 // With memory_s = 0 and the sensor's own sectors (custom_sectors = false),
@@ -75,6 +77,11 @@ struct PerceptionOptions {
   double center_half_rad = 0.17453292519943295;   // 10 deg; (0, side_outer_rad)
   double side_outer_rad = 1.5707963267948966;     // 90 deg; (center_half_rad, pi]
   double obstacle_half_rad = 1.5707963267948966;  // 90 deg; (0, pi]
+  // > 0: obstacle_distance counts only points ahead of the sensor and within
+  // this lateral distance of its axis [m] (the band the robot sweeps when it
+  // drives straight on), so walls beside a robot that drives along them do
+  // not pull the fusion towards avoidance. 0: the whole window. [0, 5].
+  double obstacle_band_m = 0.0;
 
   // True when the stage passes the sensor's reading through unchanged.
   bool identity() const { return memory_s == 0.0 && !custom_sectors; }
