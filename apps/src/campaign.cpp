@@ -1,5 +1,7 @@
 #include "flctune/apps/campaign.hpp"
 
+#include "flctune/apps/controller_file.hpp"
+
 #include <unistd.h>
 
 #include <chrono>
@@ -115,11 +117,12 @@ Bookkeeping Bookkeeping::FromJson(const nlohmann::json& j) {
 
 NavigationObjective MakeObjective(const CampaignConfig& c, const CampaignInputs& in) {
   ObjectiveSetup setup;
-  setup.codec = std::make_shared<const core::Codec>(in.codec);
+  setup.codec = std::make_shared<const ControllerCodec>(in.codec);
   setup.train = in.train;
   setup.robot = c.robot;
   setup.sensor = c.sensor;
   setup.world = c.world;
+  setup.odometry = c.odometry;
   setup.fitness = c.fitness;
   setup.seed = c.seed;
   setup.threads = c.threads;
@@ -277,6 +280,7 @@ void WriteOutputs(const CampaignConfig& c, const CampaignInputs& in, const Navig
   book.Report(result);
   if (options.status) options.status("writing the tuned rule set");
   const core::Engine tuned = in.codec.Decode(book.best_genome);
+  const sim::PipelineOptions tuned_pipeline = in.codec.DecodePipeline(book.best_genome);
   core::Engine tuned_named = tuned;
   Write(dir, "best.fll", core::WriteRuleSet(tuned_named, core::RuleSetFormat::kFll));
   Write(dir, "best.json", core::WriteRuleSet(tuned_named, core::RuleSetFormat::kJson));
@@ -287,6 +291,9 @@ void WriteOutputs(const CampaignConfig& c, const CampaignInputs& in, const Navig
     // FIS cannot hold every rule (fis.hpp); say so instead of failing the run.
     Write(dir, "best.fis.txt", std::string("best.fis not written: ") + e.what() + "\n");
   }
+  Write(dir, "best_controller.toml",
+        WriteControllerToml("tuned by flctune campaign '" + c.name + "' from " + c.template_path, "best.fll",
+                            tuned_pipeline));
   Write(dir, "best_genome.json",
         BestGenomeJson(in.codec.names(), book.best_genome, book.best_validation, book.best_training, book.best_generation));
 
@@ -295,12 +302,14 @@ void WriteOutputs(const CampaignConfig& c, const CampaignInputs& in, const Navig
   co.robot = c.robot;
   co.sensor = c.sensor;
   co.world = c.world;
+  co.odometry = c.odometry;
   co.sensor_noise = c.fitness.sensor_noise;
   co.seed = NoiseSeed(c.seed, NoisePurpose::kTest);
   co.threads = c.threads;
   co.weights = c.fitness.weights;
   const auto tc = std::chrono::steady_clock::now();
-  result.comparison = Compare({{"hand-made", in.template_engine}, {"tuned", tuned}}, in.test, c.test.spec, co);
+  result.comparison = Compare({{"hand-made", in.template_engine, in.template_pipeline}, {"tuned", tuned, tuned_pipeline}},
+                              in.test, c.test.spec, co);
   const double compare_s = Since(tc);
   const std::string comparison_md = ComparisonMarkdown(result.comparison);
   Write(dir, "comparison.md", comparison_md);
@@ -322,23 +331,28 @@ void WriteOutputs(const CampaignConfig& c, const CampaignInputs& in, const Navig
   if (!constant_outputs.empty()) Write(dir, "constants.svg", ConstantsSvg(in.template_engine, tuned, constant_outputs));
   const int trajectories = std::min<int>(c.report_trajectories, static_cast<int>(in.test.size()));
   {
-    const core::NavigationOptions nav = sim::NavigationOptionsFor(c.robot, c.sensor);
-    const auto hand = std::make_shared<const core::NavigationController>(in.template_engine, nav);
-    const auto best = std::make_shared<const core::NavigationController>(tuned, nav);
+    const auto factory = [&](const core::Engine& e, const sim::PipelineOptions& p) {
+      return MakeControllerFactory(
+          std::make_shared<const core::NavigationController>(e, sim::NavigationOptionsFor(c.robot, c.sensor, p.perception)),
+          p, c.robot, c.sensor);
+    };
+    const sim::ControllerFactory hand = factory(in.template_engine, in.template_pipeline);
+    const sim::ControllerFactory best = factory(tuned, tuned_pipeline);
     for (int k = 0; k < trajectories; ++k) {
       std::vector<TrajectoryTrace> traces;
       for (int which = 0; which < 2; ++which) {
         TrajectoryTrace t;
         t.label = which == 0 ? "hand-made" : "tuned";
         t.color = which == 0 ? "#7f7f7f" : "#1f77b4";
-        sim::FuzzyController controller(which == 0 ? hand : best);
+        const std::unique_ptr<sim::Controller> controller = (which == 0 ? hand : best)();
         sim::EpisodeOptions eo;
         eo.noise_seed = co.seed;
         eo.noise_key = static_cast<std::uint64_t>(k);  // the compare's episode k
         eo.sensor_noise = co.sensor_noise;
         eo.world = c.world;
+        eo.odometry = c.odometry;
         eo.trace = &t.rows;
-        t.result = sim::RunEpisode(in.test[static_cast<std::size_t>(k)], c.robot, c.sensor, controller, eo);
+        t.result = sim::RunEpisode(in.test[static_cast<std::size_t>(k)], c.robot, c.sensor, *controller, eo);
         traces.push_back(std::move(t));
       }
       Write(dir, "trajectory_" + std::to_string(k) + ".svg", TrajectorySvg(in.test[static_cast<std::size_t>(k)], traces));

@@ -17,6 +17,7 @@
 #include "flctune/core/numbers.hpp"
 #include "flctune/sim/robot_config.hpp"
 #include "flctune/sim/scenario_set.hpp"
+#include "flctune/apps/controller_file.hpp"
 #include "toml_reader.hpp"
 
 namespace flctune::apps {
@@ -120,6 +121,19 @@ void ReadTunable(Reader& root, CampaignConfig& c, const std::string& file) {
       g.Bool("clip_to_universe", cg.clip_to_universe);
       g.Finish();
       c.spec.constants.push_back(cg);
+    }
+  }
+  if (const toml::array* genes = r.TableArray("pipeline")) {
+    int index = 0;
+    for (const toml::node& n : *genes) {
+      Reader g(*n.as_table(), "tunable.pipeline[" + std::to_string(index++) + "]", file);
+      PipelineGene gene;
+      if (!g.String("name", gene.name)) g.Fail("name", "missing (one of memory_s, lookahead_m, center_deg, ...)");
+      if (!g.Double("lower", gene.lower)) g.Fail("lower", "missing");
+      if (!g.Double("upper", gene.upper)) g.Fail("upper", "missing");
+      g.Finish();
+      c.pipeline_genes.push_back(gene);
+      c.pipeline_gene_lines.push_back(g.TableLine());
     }
   }
   r.Finish();
@@ -429,20 +443,25 @@ CampaignConfig ParseCampaign(const std::string& text, const std::string& file, c
   r.String("description", c.description);
   std::string tmpl;
   if (!r.String("template", tmpl)) {
-    throw ParseError(file, 1, "template: missing (the hand-made rule set to tune, e.g. \"../controllers/paper_handmade.fll\")");
+    throw ParseError(file, 1,
+                     "template: missing (the hand-made controller to tune: a rule set such as "
+                     "\"../controllers/paper_handmade.fll\" or a controller file such as \"../controllers/handmade_map.toml\")");
   }
   {
     fs::path p(tmpl);
     if (p.is_relative()) p = base / p;
     p = p.lexically_normal();
     std::error_code ec;
-    if (!fs::is_regular_file(p, ec)) r.Fail("template", "rule set file '" + p.string() + "' does not exist");
-    try {
-      core::FormatFromPath(p.string());
-    } catch (const std::exception& e) {
-      r.Fail("template", e.what());
+    if (!fs::is_regular_file(p, ec)) r.Fail("template", "controller file '" + p.string() + "' does not exist");
+    if (!IsControllerToml(p.string())) {
+      try {
+        core::FormatFromPath(p.string());
+      } catch (const std::exception& e) {
+        r.Fail("template", e.what());
+      }
     }
     c.template_path = p.string();
+    c.template_line = r.Line("template");
   }
   r.UInt64("seed", c.seed);
   if (r.Int("threads", c.threads)) Require(r, "threads", c.threads >= 0, "must be >= 0 (0 = OpenMP default)", std::to_string(c.threads));
@@ -463,6 +482,7 @@ CampaignConfig ParseCampaign(const std::string& text, const std::string& file, c
       c.robot = rc.robot;
       c.sensor = rc.sensor;
       c.world = rc.world;
+      c.odometry = rc.odometry;
       c.sensor_preset = "config";
     } catch (const std::exception& e) {
       r.Fail("robot_config", e.what());
@@ -495,6 +515,14 @@ CampaignConfig ParseCampaign(const std::string& text, const std::string& file, c
     w.Finish();
     if (auto e = sim::Validate(c.world)) throw ParseError(file, w.TableLine(), "world: " + *e);
   }
+  if (const toml::table* ot = r.Table("odometry")) {
+    Reader od(*ot, "odometry", file);
+    od.Bool("drift", c.odometry.drift);
+    od.Double("wheel_scale_sigma", c.odometry.wheel_scale_sigma);
+    od.Double("wheel_speed_sigma", c.odometry.wheel_speed_sigma);
+    od.Finish();
+    if (auto e = sim::Validate(c.odometry)) throw ParseError(file, od.TableLine(), "odometry: " + *e);
+  }
   ReadFitness(r, c, file);
   ReadOptimizer(r, c, file);
   ReadBudget(r, c, file);
@@ -521,7 +549,8 @@ CampaignConfig ParseCampaign(const std::string& text, const std::string& file, c
     isl.Finish();
     if (auto e = opt::Validate(c.islands, InitialBatchSize(c))) throw ParseError(file, isl.TableLine(), "islands: " + *e);
   }
-  r.Allow({"tunable", "sensor", "world", "fitness", "optimizer", "budget", "report", "robot", "scenarios", "islands"});
+  r.Allow({"tunable", "sensor", "world", "odometry", "fitness", "optimizer", "budget", "report", "robot", "scenarios",
+           "islands"});
   r.Finish();
   return c;
 }
@@ -535,22 +564,34 @@ CampaignConfig LoadCampaign(const std::string& path, const CampaignOverrides& ov
 }
 
 CampaignInputs PrepareCampaign(const CampaignConfig& c) {
-  int template_line = 1;
-  core::Engine engine;
+  const int template_line = c.template_line;
+  ControllerFile controller;
   try {
-    engine = core::ReadRuleSetFile(c.template_path);
-    core::NavigationSchema::Resolve(engine);
+    controller = LoadControllerFile(c.template_path);
+    core::NavigationSchema::Resolve(controller.rules);
   } catch (const ParseError& e) {
     throw ParseError(c.file, template_line, "template: " + std::string(e.what()));
   } catch (const std::exception& e) {
     throw ParseError(c.file, template_line, "template: " + c.template_path + ": " + e.what());
   }
+  const core::Engine& engine = controller.rules;
   auto codec = [&]() {
-    try {
-      return core::Codec(engine, c.spec);
-    } catch (const std::exception& e) {
-      throw ParseError(c.file, template_line, std::string("tunable: ") + e.what());
+    core::Codec rules = [&] {
+      try {
+        return core::Codec(engine, c.spec);
+      } catch (const std::exception& e) {
+        throw ParseError(c.file, template_line, std::string("tunable: ") + e.what());
+      }
+    }();
+    // Gene by gene, so that an error carries the line of the gene that broke a rule.
+    for (std::size_t k = 0; k < c.pipeline_genes.size(); ++k) {
+      try {
+        ControllerCodec(rules, controller.pipeline, {c.pipeline_genes.begin(), c.pipeline_genes.begin() + k + 1});
+      } catch (const std::exception& e) {
+        throw ParseError(c.file, c.pipeline_gene_lines[k], "tunable.pipeline[" + std::to_string(k) + "]: " + e.what());
+      }
     }
+    return ControllerCodec(std::move(rules), controller.pipeline, c.pipeline_genes);
   }();
   sim::LoadOptions lo;
   lo.robot_radius_m = c.robot_radius_m;
@@ -566,7 +607,15 @@ CampaignInputs PrepareCampaign(const CampaignConfig& c) {
     if (set.empty()) throw ParseError(c.file, ref.line, std::string("scenarios.") + key + ": empty scenario set '" + ref.spec + "'");
     return set;
   };
-  CampaignInputs in{engine, codec, load(c.train, "train"), load(c.validation, "validation"), load(c.test, "test")};
+  CampaignInputs in{engine, controller.pipeline, codec, load(c.train, "train"), load(c.validation, "validation"),
+                    load(c.test, "test")};
+  for (const std::vector<sim::Scenario>* set : {&in.train, &in.validation, &in.test}) {
+    try {
+      CheckControllerOnScenarios(controller, *set, c.robot);
+    } catch (const ParseError& e) {
+      throw ParseError(c.file, template_line, "template: " + std::string(e.what()));
+    }
+  }
   std::set<std::string> seen;
   for (const auto& s : in.train) seen.insert(s.name);
   for (const auto& s : in.validation) seen.insert(s.name);
@@ -628,6 +677,10 @@ std::string WriteResolvedCampaign(const CampaignConfig& c, bool include_threads)
     o << "bounds = " << BoundsText(g.bounds) << "\n";
     o << "clip_to_universe = " << B(g.clip_to_universe) << "\n";
   }
+  for (const PipelineGene& g : c.pipeline_genes) {
+    o << "\n[[tunable.pipeline]]\nname = " << Quote(g.name) << "\nlower = " << F(g.lower) << "\nupper = " << F(g.upper)
+      << "\n";
+  }
   const sim::RobotDef& rb = c.robot;
   o << "\n[robot]\n";
   o << "radius_m = " << F(rb.radius_m) << "\nwheel_separation_m = " << F(rb.wheel_separation_m)
@@ -644,6 +697,10 @@ std::string WriteResolvedCampaign(const CampaignConfig& c, bool include_threads)
     << "\nsubsector_span_rad = " << F(sd.subsector_span_rad) << "\n";
   o << "\n[world]\nphysics_dt_s = " << F(c.world.physics_dt_s) << "\nvelocity_iterations = " << c.world.velocity_iterations
     << "\nposition_iterations = " << c.world.position_iterations << "\n";
+  if (c.odometry.drift) {  // the default (true pose) writes nothing: resolved files of older runs stay the same
+    o << "\n[odometry]\ndrift = true\nwheel_scale_sigma = " << F(c.odometry.wheel_scale_sigma)
+      << "\nwheel_speed_sigma = " << F(c.odometry.wheel_speed_sigma) << "\n";
+  }
   const CostWeights& w = c.fitness.weights;
   o << "\n[fitness]\naggregate = " << Quote(ToString(c.fitness.aggregate)) << "\ncvar_alpha = " << F(c.fitness.cvar_alpha)
     << "\nsensor_noise = " << B(c.fitness.sensor_noise) << "\n";

@@ -1,5 +1,7 @@
 #include "flctune/apps/objective.hpp"
 
+#include "flctune/apps/controller_file.hpp"
+
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -92,10 +94,13 @@ opt::Bounds NavigationObjective::bounds() const {
   return opt::Bounds{std::move(lower), std::move(upper)};
 }
 
-std::shared_ptr<const core::NavigationController> NavigationObjective::Controller(const opt::Genome& genome) const {
-  const core::Engine engine = setup_->codec->Decode(genome);
-  return std::make_shared<const core::NavigationController>(engine,
-                                                            sim::NavigationOptionsFor(setup_->robot, setup_->sensor));
+sim::ControllerFactory NavigationObjective::Factory(const opt::Genome& genome) const {
+  const ObjectiveSetup& s = *setup_;
+  const core::Engine engine = s.codec->Decode(genome);
+  const sim::PipelineOptions pipeline = s.codec->DecodePipeline(genome);
+  return MakeControllerFactory(std::make_shared<const core::NavigationController>(
+                                   engine, sim::NavigationOptionsFor(s.robot, s.sensor, pipeline.perception)),
+                               pipeline, s.robot, s.sensor);
 }
 
 std::vector<double> NavigationObjective::Costs(const opt::Batch& genomes, const std::vector<sim::Scenario>& scenarios,
@@ -107,10 +112,9 @@ std::vector<double> NavigationObjective::Costs(const opt::Batch& genomes, const 
   // 1. Decode + compile every genome once (parallel over genomes; each
   //    thread decodes into its own engine, so nothing allocates per genome
   //    beyond the compiled controller itself).
-  std::vector<std::shared_ptr<const core::NavigationController>> controllers(genomes.size());
+  std::vector<sim::ControllerFactory> factories(genomes.size());
   std::exception_ptr error;
   const int threads = s.threads > 0 ? s.threads : omp_get_max_threads();
-  const core::NavigationOptions nav = sim::NavigationOptionsFor(s.robot, s.sensor);
   const long long n = static_cast<long long>(genomes.size());
 #pragma omp parallel num_threads(threads)
   {
@@ -118,8 +122,13 @@ std::vector<double> NavigationObjective::Costs(const opt::Batch& genomes, const 
 #pragma omp for schedule(dynamic, 1)
     for (long long i = 0; i < n; ++i) {
       try {
-        s.codec->DecodeInto(genomes[static_cast<std::size_t>(i)].data(), engine);
-        controllers[static_cast<std::size_t>(i)] = std::make_shared<const core::NavigationController>(engine, nav);
+        const double* genome = genomes[static_cast<std::size_t>(i)].data();
+        s.codec->DecodeInto(genome, engine);
+        const sim::PipelineOptions pipeline = s.codec->DecodePipeline(genome);
+        factories[static_cast<std::size_t>(i)] = MakeControllerFactory(
+            std::make_shared<const core::NavigationController>(
+                engine, sim::NavigationOptionsFor(s.robot, s.sensor, pipeline.perception)),
+            pipeline, s.robot, s.sensor);
       } catch (...) {
 #pragma omp critical(flctune_objective_error)
         if (!error) error = std::current_exception();
@@ -130,15 +139,13 @@ std::vector<double> NavigationObjective::Costs(const opt::Batch& genomes, const 
   const double decode_s = Seconds(t0);
 
   // 2. Every (genome, scenario) episode in one parallel batch.
-  std::vector<sim::ControllerFactory> factories;
-  factories.reserve(controllers.size());
-  for (const auto& c : controllers) factories.push_back(sim::MakeFuzzyControllerFactory(c));
   sim::BatchOptions bo;
   bo.threads = s.threads;
   bo.noise_seed = noise_seed;
   bo.noise_keys = noise_keys;
   bo.sensor_noise = s.fitness.sensor_noise;
   bo.world = s.world;
+  bo.odometry = s.odometry;
   const auto t1 = std::chrono::steady_clock::now();
   std::vector<sim::EpisodeResult> results = sim::RunBatch(factories, scenarios, s.robot, s.sensor, bo);
   const double rollout_s = Seconds(t1);

@@ -11,6 +11,9 @@
 //              hand-made fuzzy controller (configs/controllers/paper_handmade.fll)
 //              and every metric; simulated time = sum of episode times.
 //   full_over_bare = rtf_full / rtf_bare (1 = the controller and metrics are free)
+//   rtf_memory, rtf_map, rtf_online  as rtf_full, with the rules inside the
+//              navigation pipelines of configs/controllers/handmade_{memory,
+//              map,online}.toml (obstacle memory; map / online guidance).
 //   speedup_2_threads = wall(1 thread) / wall(2 threads) of the same RunBatch
 //              of full episodes (OpenMP, dynamic schedule).
 //   control_speedup_2_threads = the same ratio for a trivially parallel
@@ -43,8 +46,10 @@
 #include "bench.hpp"
 #include "flctune/core/fll.hpp"
 #include "flctune/core/navigation.hpp"
+#include "flctune/apps/controller_file.hpp"
 #include "flctune/sim/episode.hpp"
 #include "flctune/sim/fuzzy_controller.hpp"
+#include "flctune/sim/guidance.hpp"
 #include "flctune/sim/generators.hpp"
 #include "flctune/sim/world.hpp"
 
@@ -182,6 +187,30 @@ int RunRollout(const Args& args) {
   const sim::ControllerFactory factory = sim::MakeFuzzyControllerFactory(nav);
   { sim::World warmup(scenes[0]); }  // Box2D's one-time initialisation outside the timings
 
+  // The navigation pipelines of the shipped controllers (issue 10): memory,
+  // map and online guidance around the same rules. Map mode's prior maps are
+  // built once per scene and shared (as LoadScenarioSet arranges): built in
+  // a warm-up pass, outside the timings, as a campaign amortises them over
+  // every genome.
+  sim::AttachPriorMapCaches(scenes);
+  const char* const kPipelines[] = {"memory", "map", "online"};
+  std::vector<sim::ControllerFactory> pipeline_factories;
+  for (const char* name : kPipelines) {
+    const std::string file = FindController(std::string("configs/controllers/handmade_") + name + ".toml");
+    try {
+      sim::RobotConfig rc;
+      pipeline_factories.push_back(apps::MakeControllerFactory(apps::LoadControllerFile(file), rc));
+    } catch (const std::exception& e) {
+      std::cerr << "flctune-bench rollout: " << e.what() << " (run from the repository root)\n";
+      return 2;
+    }
+  }
+  for (const sim::Scenario& s : scenes) {
+    std::unique_ptr<sim::Controller> c = pipeline_factories[1]();
+    sim::RunEpisode(s, robot, sensor, *c, sim::EpisodeOptions{});
+  }
+  std::vector<std::vector<double>> pipeline_rtf(3);
+
   const double load = LoadAverage();
   std::vector<double> bare, full, speedup, bare_wall, full_wall, cpu_ratio, control;
   double checksum = 0.0;
@@ -215,6 +244,19 @@ int RunRollout(const Args& args) {
     wall = std::chrono::duration<double>(Clock::now() - t0).count();
     full.push_back(sim_s / (ThreadCpuSeconds() - c0));
     full_wall.push_back(sim_s / wall);
+
+    // (c) the pipelines, whole episodes, one core
+    for (std::size_t p = 0; p < pipeline_factories.size(); ++p) {
+      c0 = ThreadCpuSeconds();
+      sim_s = 0.0;
+      for (std::size_t i = 0; i < scenes.size(); ++i) {
+        std::unique_ptr<sim::Controller> c = pipeline_factories[p]();
+        sim::EpisodeOptions eo;
+        eo.noise_key = i;
+        sim_s += sim::RunEpisode(scenes[i], robot, sensor, *c, eo).time_s;
+      }
+      pipeline_rtf[p].push_back(sim_s / (ThreadCpuSeconds() - c0));
+    }
 
     // 2-thread scaling of a batch (the scenes, 4 times: enough work to balance)
     const std::vector<sim::ControllerFactory> controllers(4, factory);
@@ -260,12 +302,19 @@ int RunRollout(const Args& args) {
     j["episodes_success"] = successes;
     j["episodes_collision"] = collisions;
     j["episodes_timeout"] = timeouts;
+    j["rtf_memory"] = Median(pipeline_rtf[0]);
+    j["rtf_map"] = Median(pipeline_rtf[1]);
+    j["rtf_online"] = Median(pipeline_rtf[2]);
     std::cout << j.dump(2) << "\n";
   } else {
     std::printf("rollout on room-50 (%d scenes, median of %d repeats)\n", scene_count, repeats);
     std::printf("  rtf_bare           %10.0f   (CPU time of this thread)\n", rtf_bare);
     std::printf("  rtf_full           %10.0f   (target >= 7000)\n", rtf_full);
     std::printf("  full_over_bare     %10.3f   (target >= 0.9)\n", rtf_full / rtf_bare);
+    for (std::size_t p = 0; p < 3; ++p) {
+      std::printf("  rtf_%-14s %10.0f   (handmade_%s.toml; target >= 5000)\n", kPipelines[p], Median(pipeline_rtf[p]),
+                  kPipelines[p]);
+    }
     std::printf("  speedup_2_threads  %10.3f   (target >= 1.85; wall time, load average %.1f)\n", sp, load);
     std::printf("  control speedup    %10.3f   (trivial parallel loop: what the machine gives now)\n", Median(control));
     std::printf("  CPU 2 thr / 1 thr  %10.3f   (1 = no parallel overhead)\n", Median(cpu_ratio));

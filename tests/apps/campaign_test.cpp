@@ -22,6 +22,7 @@
 
 #include "cli_run.hpp"
 #include "flctune/apps/campaign_config.hpp"
+#include "flctune/apps/controller_file.hpp"
 #include "flctune/core/formats.hpp"
 #include "flctune/core/fll.hpp"
 #include "flctune/optimizers/checkpoint.hpp"
@@ -192,4 +193,66 @@ TEST(Tune, RunDirectoryRules) {
   const std::string before = Slurp(other / "best_genome.json");
   ASSERT_EQ(Tune(other, {"--resume", "--set", "budget.generations=1"}), 0);
   EXPECT_EQ(Slurp(other / "best_genome.json"), before);
+}
+
+// A campaign whose template is a controller TOML and whose genome holds
+// pipeline genes after the rule set's: the run writes best_controller.toml
+// with the decoded pipeline, and the template genome is the template.
+TEST(Tune, PipelineGenesAreTunedAndWrittenToBestController) {
+  const std::string file = std::string(FLCTUNE_FIXTURES_DIR) + "/apps/tiny_pipeline.toml";
+  const apps::CampaignConfig config = apps::LoadCampaign(file);
+  const apps::CampaignInputs inputs = apps::PrepareCampaign(config);
+  const int rule_genes = inputs.codec.rules().dimension();
+  ASSERT_EQ(inputs.codec.dimension(), rule_genes + 3);
+  EXPECT_EQ(inputs.codec.names()[static_cast<std::size_t>(rule_genes)], "pipeline.memory_s");
+  EXPECT_EQ(inputs.codec.names().back(), "pipeline.outer_deg");
+  // The template genome decodes to the template's pipeline, bit for bit.
+  const sim::PipelineOptions t = inputs.codec.DecodePipeline(inputs.codec.template_genome());
+  EXPECT_EQ(t.perception.memory_s, 3.0);
+  EXPECT_EQ(t.guidance.lookahead_m, 0.8);
+  EXPECT_EQ(t.perception.side_outer_rad, inputs.template_pipeline.perception.side_outer_rad);
+  EXPECT_EQ(t.guidance.mode, sim::GuidanceMode::kOnline);
+  // The ends of the genes are the ends of the ranges.
+  std::vector<double> g = inputs.codec.template_genome();
+  for (int k = 0; k < 3; ++k) g[static_cast<std::size_t>(rule_genes + k)] = 1.0;
+  const sim::PipelineOptions hi = inputs.codec.DecodePipeline(g);
+  EXPECT_EQ(hi.perception.memory_s, 5.0);
+  EXPECT_EQ(hi.guidance.lookahead_m, 1.5);
+  EXPECT_NEAR(hi.perception.side_outer_rad, 90.0 * 3.141592653589793 / 180.0, 1e-15);
+
+  const fs::path d = TempRoot() / "pipeline";
+  ASSERT_EQ(Wait(Spawn({"tune", file, "--out", d.string(), "--threads", "2"}, d.string() + ".log")), 0)
+      << Slurp(d.string() + ".log.err");
+  const nlohmann::json genome = nlohmann::json::parse(Slurp(d / "best_genome.json"));
+  std::vector<double> best;
+  for (const auto& gene : genome["genes"]) best.push_back(opt::DecodeDouble(gene["hex"].get<std::string>()));
+  ASSERT_EQ(static_cast<int>(best.size()), inputs.codec.dimension());
+  const apps::ControllerFile tuned = apps::LoadControllerFile((d / "best_controller.toml").string());
+  EXPECT_EQ(tuned.rules_path, (d / "best.fll").lexically_normal().string());
+  const sim::PipelineOptions want = inputs.codec.DecodePipeline(best);
+  EXPECT_EQ(tuned.pipeline.perception.memory_s, want.perception.memory_s);
+  EXPECT_EQ(tuned.pipeline.guidance.lookahead_m, want.guidance.lookahead_m);
+  EXPECT_EQ(tuned.pipeline.perception.side_outer_rad, want.perception.side_outer_rad);
+  EXPECT_EQ(tuned.pipeline.guidance.mode, sim::GuidanceMode::kOnline);
+  // The resolved campaign holds the pipeline genes and reads back to itself.
+  const std::string resolved = Slurp(d / "campaign.toml");
+  EXPECT_NE(resolved.find("[[tunable.pipeline]]"), std::string::npos);
+  EXPECT_EQ(apps::WriteResolvedCampaign(apps::ParseCampaign(resolved, (d / "campaign.toml").string())), resolved);
+}
+
+TEST(Tune, PipelineGeneOutsideItsRangeIsRefusedWithItsLine) {
+  const std::string dir = std::string(FLCTUNE_FIXTURES_DIR) + "/apps/";
+  std::string text = Slurp(dir + "tiny_pipeline.toml");
+  const std::string from = "lower = 0.4\nupper = 1.5";
+  text.replace(text.find(from), from.size(), "lower = 1.0\nupper = 1.5");  // the template's 0.8 lies outside
+  const apps::CampaignConfig config = apps::ParseCampaign(text, dir + "bad_pipeline.toml");
+  try {
+    apps::PrepareCampaign(config);
+    FAIL() << "expected a ParseError";
+  } catch (const ParseError& e) {
+    const std::string m = e.what();
+    EXPECT_NE(m.find("bad_pipeline.toml:"), std::string::npos) << m;
+    EXPECT_NE(m.find("lookahead_m"), std::string::npos) << m;
+    EXPECT_NE(m.find("outside [1, 1.5]"), std::string::npos) << m;
+  }
 }

@@ -27,7 +27,8 @@ sim::Scenario Straight(double length_m) {
 apps::ObjectiveSetup TinySetup(int threads) {
   const core::Engine e = core::ReadRuleSetFile(std::string(FLCTUNE_SOURCE_DIR) + "/configs/controllers/paper_handmade.fll");
   apps::ObjectiveSetup s;
-  s.codec = std::make_shared<const core::Codec>(e, core::DefaultNavigationSpec());
+  s.codec = std::make_shared<const apps::ControllerCodec>(core::Codec(e, core::DefaultNavigationSpec()), sim::PipelineOptions{},
+                                                   std::vector<apps::PipelineGene>{});
   s.train = sim::LoadScenarioSet("room:count=2,seed=11,obstacle_count=6,width_m=5,height_m=5,min_start_goal_distance_m=3,timeout_s=15");
   s.seed = 5;
   s.threads = threads;

@@ -5,16 +5,19 @@
 //
 //   name = "quick"                     # default: the file's stem
 //   description = "..."
-//   template = "../controllers/paper_handmade.fll"   # * .fll/.fis/.fcl/.json, relative to this file
+//   template = "../controllers/paper_handmade.fll"   # * a rule set (.fll/.fis/.fcl/.json) or a controller
+//                                      #   TOML (controller_file.hpp), relative to this file
 //   seed = 1                           # campaign seed: optimizer draws, training noise
 //   robot_config = "../robots/turtlebot2.toml"   # optional, before [robot]/[sensor]/[world]
 //   threads = 0                        # OpenMP threads, 0 = OpenMP default
 //   validate_every = 1                 # validate the incumbent every K generations
 //   [scenarios]   train* validation* test*  (SET strings or scenario TOML paths),
 //                 robot_radius_m, resolution_m (inflation / grid for shortest paths)
-//   [tunable]     use_default_spec = true; [[tunable.breakpoints]] ...; [[tunable.constants]] ...
+//   [tunable]     use_default_spec = true; [[tunable.breakpoints]] ...; [[tunable.constants]] ...;
+//                 [[tunable.pipeline]] name, lower, upper (controller_codec.hpp)
 //   [robot]       RobotDef fields (radius_m, max_v_mps, ...)
 //   [sensor]      preset = "near" | "far" | "lidar", then SensorDef fields
+//   [odometry]    drift, wheel_scale_sigma, wheel_speed_sigma (sim/odometry.hpp)
 //   [fitness]     aggregate = "mean" | "cvar", cvar_alpha, sensor_noise, [fitness.weights]
 //   [optimizer]   method = "ga" | "pso" | "ga+nlopt" | "pso+nlopt", refine_every,
 //                 refine_at_end, seed_with_template, [optimizer.ga], [optimizer.pso], [optimizer.nlopt]
@@ -44,10 +47,12 @@
 #include <utility>
 #include <vector>
 
+#include "flctune/apps/controller_codec.hpp"
 #include "flctune/core/codec.hpp"
 #include "flctune/core/engine.hpp"
 #include "flctune/optimizers/islands.hpp"
 #include "flctune/optimizers/memetic.hpp"
+#include "flctune/sim/odometry.hpp"
 #include "flctune/sim/robot.hpp"
 #include "flctune/sim/scenario.hpp"
 #include "flctune/sim/sensor.hpp"
@@ -109,7 +114,8 @@ struct CampaignConfig {
   std::string file;          // the campaign TOML as given (messages)
   std::string name;          // default: the file stem
   std::string description;
-  std::string template_path;  // absolute
+  std::string template_path;  // absolute: a rule set or a controller TOML
+  int template_line = 1;      // its line, for messages
   std::uint64_t seed = 1;
   int threads = 0;            // >= 0; 0 = OpenMP default
   int validate_every = 1;     // >= 1
@@ -120,6 +126,9 @@ struct CampaignConfig {
 
   bool use_default_spec = true;   // start from core::DefaultNavigationSpec()
   core::TunableSpec spec;         // the resolved spec (default groups + listed ones)
+  // Pipeline genes after the rule set's ([[tunable.pipeline]]), and their lines.
+  std::vector<PipelineGene> pipeline_genes;
+  std::vector<int> pipeline_gene_lines;
 
   // Optional robot file (sim/robot_config.hpp), applied before [robot],
   // [sensor] and [world]; absolute; empty = none.
@@ -129,6 +138,7 @@ struct CampaignConfig {
   std::string sensor_preset = "near";
   sim::SensorDef sensor;
   sim::WorldDef world;
+  sim::OdometryDef odometry;  // [odometry]; default: the controller gets the true pose
 
   FitnessOptions fitness;
 
@@ -166,7 +176,8 @@ CampaignConfig ParseCampaign(const std::string& text, const std::string& file,
 // What PrepareCampaign loads: the inputs of a run, ready to use.
 struct CampaignInputs {
   core::Engine template_engine;
-  core::Codec codec;
+  sim::PipelineOptions template_pipeline;  // the template controller's pipeline (none for a bare rule set)
+  ControllerCodec codec;                   // rule-set genes, then pipeline genes
   std::vector<sim::Scenario> train, validation, test;
 };
 

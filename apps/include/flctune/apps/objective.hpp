@@ -5,6 +5,7 @@
 //   for each genome i, in parallel:           controllers[i] =
 //       engine_i = codec.DecodeInto(genome_i)        (valid by construction)
 //       NavigationController(engine_i, options from robot + sensor)
+//       inside the pipeline codec.DecodePipeline(genome_i) (memory, guidance)
 //   for each (genome i, scenario s), in parallel (OpenMP, dynamic schedule,
 //   sim::RunBatch; result index i * S + s, so bit-identical for any thread count):
 //       episode = RunEpisode(train[s], controllers[i],
@@ -40,6 +41,7 @@
 #include <vector>
 
 #include "flctune/apps/campaign_config.hpp"
+#include "flctune/apps/controller_codec.hpp"
 #include "flctune/core/codec.hpp"
 #include "flctune/core/navigation.hpp"
 #include "flctune/optimizers/problem.hpp"
@@ -71,7 +73,8 @@ enum class NoisePurpose : std::uint64_t { kTraining = 1, kValidation = 2, kTest 
 std::uint64_t NoiseSeed(std::uint64_t campaign_seed, NoisePurpose purpose, std::uint64_t generation = 0);
 
 // The controller of a genome runs as sim::FuzzyController (sim/fuzzy_controller.hpp)
-// with sim::NavigationOptionsFor(robot, sensor).
+// with sim::NavigationOptionsFor(robot, sensor, perception), inside the
+// genome's navigation pipeline (sim/pipeline.hpp; MakeControllerFactory).
 
 // Time spent by the objective, for the throughput report (shared by copies
 // of one objective; updated from the calling thread only).
@@ -86,11 +89,12 @@ struct ObjectiveStats {
 
 // Everything an objective needs, immutable once built.
 struct ObjectiveSetup {
-  std::shared_ptr<const core::Codec> codec;
+  std::shared_ptr<const ControllerCodec> codec;
   std::vector<sim::Scenario> train;
   sim::RobotDef robot;
   sim::SensorDef sensor;
   sim::WorldDef world;
+  sim::OdometryDef odometry;
   FitnessOptions fitness;
   std::uint64_t seed = 1;
   int threads = 0;  // OpenMP threads of the episode batches; 0 = default
@@ -120,8 +124,8 @@ class NavigationObjective {
   std::vector<double> AggregatedCosts(const opt::Batch& genomes, const std::vector<sim::Scenario>& scenarios,
                                       std::uint64_t noise_seed) const;
 
-  // A compiled controller for one genome (decode + compile).
-  std::shared_ptr<const core::NavigationController> Controller(const opt::Genome& genome) const;
+  // The controller of one genome (decode + compile + its pipeline).
+  sim::ControllerFactory Factory(const opt::Genome& genome) const;
 
   const ObjectiveSetup& setup() const { return *setup_; }
   const ObjectiveStats& stats() const { return *stats_; }
