@@ -106,6 +106,21 @@ std::optional<std::string> Validate(const GuidanceOptions& o) {
   return std::nullopt;
 }
 
+namespace {
+
+// The prior map of a scenario: its static layer and the plan from its start.
+// The one definition, for the cache and for a scenario without one, so an
+// episode does not depend on whether its scenario carries a cache.
+std::shared_ptr<const PriorMap> BuildPriorMap(const Scenario& scenario, const PlannerOptions& options) {
+  auto map = std::make_shared<PriorMap>();
+  map->layer = CostLayer::FromScenario(scenario, options);
+  Planner planner;
+  map->initial = planner.Plan(map->layer, nullptr, {scenario.start.x_m, scenario.start.y_m}, scenario.goal);
+  return map;
+}
+
+}  // namespace
+
 std::shared_ptr<const PriorMap> PriorMapCache::Get(const Scenario& scenario, const PlannerOptions& options) {
   std::shared_ptr<Entry> entry;
   {
@@ -119,13 +134,7 @@ std::shared_ptr<const PriorMap> PriorMapCache::Get(const Scenario& scenario, con
       entries_.push_back(entry);
     }
   }
-  std::call_once(entry->once, [&] {
-    auto map = std::make_shared<PriorMap>();
-    map->layer = CostLayer::FromScenario(scenario, options);
-    Planner planner;
-    map->initial = planner.Plan(map->layer, nullptr, {scenario.start.x_m, scenario.start.y_m}, scenario.goal);
-    entry->map = std::move(map);
-  });
+  std::call_once(entry->once, [&] { entry->map = BuildPriorMap(scenario, options); });
   return entry->map;
 }
 
@@ -186,8 +195,7 @@ void Guidance::Begin(const EpisodeInfo& info) {
   if (options_.mode == GuidanceMode::kMap) {
     if (info.scenario == nullptr) return;  // nothing to plan on: the goal fallback
     const Scenario& sc = *info.scenario;
-    prior_ = sc.prior_maps ? sc.prior_maps->Get(sc, po)
-                           : std::make_shared<PriorMap>(PriorMap{CostLayer::FromScenario(sc, po), PlanResult{}});
+    prior_ = sc.prior_maps ? sc.prior_maps->Get(sc, po) : BuildPriorMap(sc, po);
     const CostLayer& L = prior_->layer;
     if (options_.observe_in_map_mode) {
       if (observed_.width() == L.width() && observed_.height() == L.height() && observed_.origin().x_m == L.origin().x_m &&
