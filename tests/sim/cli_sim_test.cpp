@@ -66,4 +66,46 @@ TEST(CliSim, BadInputFailsWithAMessage) {
   EXPECT_NE(r.out.find("bad_robot.toml:2: RobotDef::radius_m"), std::string::npos) << r.out;
 }
 
+std::string ReadAll(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+// Memory off is today's controller: a controller TOML that names only the
+// rule set gives byte for byte the JSON of the bare rule set (but for the
+// "controller" field, which names the file given).
+TEST(CliSim, ControllerTomlWithOnlyTheRulesEvaluatesLikeTheRuleSet) {
+  const std::string toml = Tmp("only_rules.toml");
+  std::ofstream(toml) << "description = \"the bare rules\"\nrules = \"" << Controller() << "\"\n";
+  int n = 0;
+  for (const char* set : {"room:count=3,seed=8", "corridor:count=2,seed=8", "dynamic:count=2,seed=8"}) {
+    const std::string a = Tmp("bare_" + std::to_string(n) + ".json"), b = Tmp("toml_" + std::to_string(n) + ".json");
+    ++n;
+    const CliRun ra = Cli("eval " + Controller() + " --scenarios " + set + " --threads 2 --quiet --json " + a);
+    const CliRun rb = Cli("eval " + toml + " --scenarios " + set + " --threads 2 --quiet --json " + b);
+    ASSERT_EQ(ra.status, 0) << ra.out;
+    ASSERT_EQ(rb.status, 0) << rb.out;
+    std::string ja = ReadAll(a), jb = ReadAll(b);
+    const std::string ca = "\"controller\": \"" + Controller() + "\"", cb = "\"controller\": \"" + toml + "\"";
+    ASSERT_NE(ja.find(ca), std::string::npos) << ja.substr(0, 200);
+    ASSERT_NE(jb.find(cb), std::string::npos) << jb.substr(0, 200);
+    jb.replace(jb.find(cb), cb.size(), ca);
+    EXPECT_EQ(ja, jb) << set;
+    EXPECT_NE(ja.find("\"outcome\""), std::string::npos);
+  }
+}
+
+// The shipped pipeline controllers run through the CLI (map mode on
+// generated worlds, which come with a map).
+TEST(CliSim, ShippedPipelineControllersEvaluate) {
+  for (const char* name : {"handmade_memory.toml", "handmade_map.toml", "handmade_online.toml"}) {
+    const std::string file = std::string(FLCTUNE_SOURCE_DIR) + "/configs/controllers/" + name;
+    const CliRun r = Cli("eval " + file + " --scenarios room:count=2,seed=8 --quiet");
+    EXPECT_EQ(r.status, 0) << name << ": " << r.out;
+    EXPECT_NE(r.out.find("success_rate"), std::string::npos) << name;
+  }
+}
+
 }  // namespace
