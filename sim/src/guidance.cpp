@@ -111,11 +111,59 @@ namespace {
 // The prior map of a scenario: its static layer and the plan from its start.
 // The one definition, for the cache and for a scenario without one, so an
 // episode does not depend on whether its scenario carries a cache.
+// String pulling: drops a point when the straight segment that skips it
+// stays on non-lethal cells no costlier than the path it replaces (or than a
+// floor that lets open-space staircases straighten). So paths keep the
+// costmap's distance from obstacles but lose the 8-connected zigzag.
+void SmoothPath(const CostLayer& layer, const CostLayer* extra, std::vector<Vec2>* points) {
+  const CostLayer* base = &layer;
+  std::vector<Vec2>& p = *points;
+  if (p.size() < 3) return;
+  const auto cost_at = [&](Vec2 q) -> std::uint32_t {
+    const int ix = base->CellX(q.x_m), iy = base->CellY(q.y_m);
+    if (!base->Inside(ix, iy)) return 1000;
+    const std::size_t i = base->Index(ix, iy);
+    if (base->lethal(i) + (extra ? extra->lethal(i) : 0u) > 0u) return 1000;
+    return std::min<std::uint32_t>(253, base->cost(i) + (extra ? extra->cost(i) : 0u));
+  };
+  std::size_t out = 1, anchor = 0;
+  std::uint32_t limit = std::max(kSmoothCostFloor, cost_at(p[0]));
+  for (std::size_t k = 1; k < p.size(); ++k) {
+    limit = std::max(limit, std::min<std::uint32_t>(253, cost_at(p[k])));
+    if (k + 1 < p.size()) {
+      const Vec2 a = p[anchor], b = p[k + 1];
+      const std::uint32_t lim = std::max(limit, std::min<std::uint32_t>(253, cost_at(p[k + 1])));
+      const bool clear = TraverseCells(*base, a, b, [&](int ix, int iy) {
+        if (!base->Inside(ix, iy)) return false;
+        const std::size_t i = base->Index(ix, iy);
+        if (base->lethal(i) + (extra ? extra->lethal(i) : 0u) > 0u) {
+          // The start may sit in a lethal cell (escape); tolerate its own cell.
+          return ix == base->CellX(p[0].x_m) && iy == base->CellY(p[0].y_m);
+        }
+        return std::min<std::uint32_t>(253, base->cost(i) + (extra ? extra->cost(i) : 0u)) <= lim;
+      });
+      if (clear) continue;  // p[k] is skipped
+    }
+    p[out++] = p[k];
+    anchor = k;
+    limit = std::max(kSmoothCostFloor, std::min<std::uint32_t>(253, cost_at(p[k])));
+  }
+  p.resize(out);
+}
+
 std::shared_ptr<const PriorMap> BuildPriorMap(const Scenario& scenario, const PlannerOptions& options) {
   auto map = std::make_shared<PriorMap>();
   map->layer = CostLayer::FromScenario(scenario, options);
   Planner planner;
   map->initial = planner.Plan(map->layer, nullptr, {scenario.start.x_m, scenario.start.y_m}, scenario.goal);
+  if (map->initial.found) {  // smoothed as every replan is
+    SmoothPath(map->layer, nullptr, &map->initial.points);
+    map->initial.length_m = 0.0;
+    for (std::size_t k = 1; k < map->initial.points.size(); ++k) {
+      map->initial.length_m += std::hypot(map->initial.points[k].x_m - map->initial.points[k - 1].x_m,
+                                          map->initial.points[k].y_m - map->initial.points[k - 1].y_m);
+    }
+  }
   return map;
 }
 
@@ -221,7 +269,13 @@ void Guidance::Begin(const EpisodeInfo& info) {
     planner_.Reserve(observed_);
   }
   hits_.assign(observed_.width() > 0 ? static_cast<std::size_t>(observed_.width()) * observed_.height() : 0, 0);
-  path_.points.reserve(static_cast<std::size_t>(observed_.width() + observed_.height()) * 4 + 16);
+  // Paths are string-pulled to a few points; a raw A* path has at most a few
+  // times (width + height) points on an open grid. Reserved here so that
+  // replanning does not allocate per step (a maze can still grow them once).
+  const std::size_t capacity = static_cast<std::size_t>(observed_.width() + observed_.height()) * 4 + 16;
+  path_.points.reserve(capacity);
+  remaining_.reserve(capacity);
+  first_path_.reserve(capacity);
   if (path_.found) {
     first_path_ = path_.points;
     remaining_.assign(path_.points.size(), 0.0);
@@ -284,48 +338,15 @@ void Guidance::Replan(Vec2 from, double t) {
   best_remaining_s_ = t;
   if (!path_.found) return;
 
-  // String pulling: drop a point when the straight segment that skips it
-  // stays on non-lethal cells no costlier than the path it replaces (or than
-  // a floor that lets open-space staircases straighten). So paths keep the
-  // costmap's distance from obstacles but lose the 8-connected zigzag.
+  SmoothPath(*base, extra, &path_.points);
   std::vector<Vec2>& p = path_.points;
-  const auto cost_at = [&](Vec2 q) -> std::uint32_t {
-    const int ix = base->CellX(q.x_m), iy = base->CellY(q.y_m);
-    if (!base->Inside(ix, iy)) return 1000;
-    const std::size_t i = base->Index(ix, iy);
-    if (base->lethal(i) + (extra ? extra->lethal(i) : 0u) > 0u) return 1000;
-    return std::min<std::uint32_t>(253, base->cost(i) + (extra ? extra->cost(i) : 0u));
-  };
-  std::size_t out = 1, anchor = 0;
-  std::uint32_t limit = std::max(kSmoothCostFloor, cost_at(p[0]));
-  for (std::size_t k = 1; k < p.size(); ++k) {
-    limit = std::max(limit, std::min<std::uint32_t>(253, cost_at(p[k])));
-    if (k + 1 < p.size()) {
-      const Vec2 a = p[anchor], b = p[k + 1];
-      const std::uint32_t lim = std::max(limit, std::min<std::uint32_t>(253, cost_at(p[k + 1])));
-      const bool clear = TraverseCells(*base, a, b, [&](int ix, int iy) {
-        if (!base->Inside(ix, iy)) return false;
-        const std::size_t i = base->Index(ix, iy);
-        if (base->lethal(i) + (extra ? extra->lethal(i) : 0u) > 0u) {
-          // The start may sit in a lethal cell (escape); tolerate its own cell.
-          return ix == base->CellX(p[0].x_m) && iy == base->CellY(p[0].y_m);
-        }
-        return std::min<std::uint32_t>(253, base->cost(i) + (extra ? extra->cost(i) : 0u)) <= lim;
-      });
-      if (clear) continue;  // p[k] is skipped
-    }
-    p[out++] = p[k];
-    anchor = k;
-    limit = std::max(kSmoothCostFloor, std::min<std::uint32_t>(253, cost_at(p[k])));
-  }
-  p.resize(out);
   remaining_.assign(p.size(), 0.0);
   path_.length_m = 0.0;
   for (std::size_t k = p.size() - 1; k-- > 0;) {
     remaining_[k] = remaining_[k + 1] + std::hypot(p[k + 1].x_m - p[k].x_m, p[k + 1].y_m - p[k].y_m);
   }
   path_.length_m = remaining_[0];
-  if (first_path_.empty()) first_path_ = p;
+  if (first_path_.empty()) first_path_.assign(p.begin(), p.end());
 }
 
 GuidanceOutput Guidance::Update(const Observation& o) {

@@ -195,8 +195,12 @@ TEST(Trace, CsvRoundTripIsExact) {
     if (!std::isnan(rows[i].sector_center_m)) {
       EXPECT_EQ(back[i].sector_center_m, rows[i].sector_center_m);
     }
+    EXPECT_EQ(back[i].odom_x_m, rows[i].odom_x_m);
+    EXPECT_EQ(std::isnan(back[i].carrot_x_m), std::isnan(rows[i].carrot_x_m));
   }
-  EXPECT_EQ(TraceColumns().size(), 20u);
+  // 20 columns of the paper's Fig. 11 data, then the odometry estimate (3)
+  // and the navigation pipeline's carrot and local-controller inputs (8).
+  EXPECT_EQ(TraceColumns().size(), 31u);
 }
 
 TEST(Trace, BadCsvIsALocatedError) {
