@@ -375,6 +375,8 @@ void WriteOutputs(const CampaignConfig& c, const CampaignInputs& in, const Navig
                  {"tuned_mean_cost", rows[1].mean_cost},
                  {"wilcoxon_p", result.comparison.tests[0].cost.p_value},
                  {"mcnemar_p", result.comparison.tests[0].success.p_value},
+                 {"wilcoxon_p_holm", result.comparison.tests[0].cost_p_adjusted},
+                 {"mcnemar_p_holm", result.comparison.tests[0].success_p_adjusted},
                  {"tuned_better", result.comparison.tests[0].second_better},
                  {"verdict", result.comparison.tests[0].verdict}};
   }

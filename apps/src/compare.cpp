@@ -99,28 +99,43 @@ Comparison Analyse(std::vector<ControllerRow> rows, const std::vector<sim::Scena
     t.success = McNemar(sa, sb);
     t.median_cost_difference = MedianDifference(a.costs, b.costs);
     t.cliffs_delta = CliffsDelta(a.costs, b.costs);
+    c.tests.push_back(t);
+  }
+  // Holm over every test of the comparison: (cost, success) of each pair.
+  std::vector<double> raw;
+  for (const PairedTest& t : c.tests) {
+    raw.push_back(t.cost.p_value);
+    raw.push_back(t.success.p_value);
+  }
+  const std::vector<double> adjusted = HolmAdjust(raw);
+  for (std::size_t k = 0; k < c.tests.size(); ++k) {
+    PairedTest& t = c.tests[k];
+    t.cost_p_adjusted = adjusted[2 * k];
+    t.success_p_adjusted = adjusted[2 * k + 1];
+    const ControllerRow& a = rows[0];
+    const ControllerRow& b = rows[k + 1];
     const double ra = a.success.estimate, rb = b.success.estimate;
-    const bool success_sig = t.success.p_value < o.alpha;
-    const bool cost_sig = t.cost.p_value < o.alpha;
+    const bool success_sig = t.success_p_adjusted < o.alpha;
+    const bool cost_sig = t.cost_p_adjusted < o.alpha;
     // Direction of the cost difference from the signed-rank sums: W+ > W-
     // means A's costs are larger on more/larger pairs (B cheaper).
     const bool b_cheaper = t.cost.w_plus > t.cost.w_minus;
+    const std::string holm = " (Holm-adjusted)";
     if (rb > ra && success_sig) {
-      t.verdict = b.label + " better (higher success rate, McNemar p = " + P(t.success.p_value) + ")";
+      t.verdict = b.label + " better (higher success rate, McNemar p = " + P(t.success_p_adjusted) + holm + ")";
       t.second_better = true;
     } else if (rb < ra && success_sig) {
-      t.verdict = b.label + " worse (lower success rate, McNemar p = " + P(t.success.p_value) + ")";
+      t.verdict = b.label + " worse (lower success rate, McNemar p = " + P(t.success_p_adjusted) + holm + ")";
     } else if (!success_sig && cost_sig && b_cheaper) {
       t.verdict = b.label + " better (success rates not significantly different, lower cost, Wilcoxon p = " +
-                  P(t.cost.p_value) + ")";
+                  P(t.cost_p_adjusted) + holm + ")";
       t.second_better = true;
     } else if (!success_sig && cost_sig && !b_cheaper) {
       t.verdict = b.label + " worse (success rates not significantly different, higher cost, Wilcoxon p = " +
-                  P(t.cost.p_value) + ")";
+                  P(t.cost_p_adjusted) + holm + ")";
     } else {
-      t.verdict = "no significant difference at alpha = " + Fmt("%g", o.alpha);
+      t.verdict = "no significant difference at alpha = " + Fmt("%g", o.alpha) + " (Holm-adjusted p)";
     }
-    c.tests.push_back(t);
   }
   c.rows = std::move(rows);
   return c;
@@ -175,13 +190,14 @@ std::string ComparisonMarkdown(const Comparison& c) {
   }
   if (!c.tests.empty()) {
     o << "\nPaired tests against `" << c.rows.front().label << "` (alpha = " << Fmt("%g", c.alpha) << "):\n\n";
-    o << "| vs | Wilcoxon p (cost) | W+ / W- (n) | median cost diff (first - this) | Cliff's delta | McNemar p (success) "
-         "| only first / only this succeeded | verdict |\n";
-    o << "|---|---|---|---|---|---|---|---|\n";
+    o << "| vs | Wilcoxon p (cost) | Holm p | W+ / W- (n) | median cost diff (first - this) | Cliff's delta "
+         "| McNemar p (success) | Holm p | only first / only this succeeded | verdict |\n";
+    o << "|---|---|---|---|---|---|---|---|---|---|\n";
     for (const PairedTest& t : c.tests) {
-      o << "| " << t.second << " | " << P(t.cost.p_value) << " | " << Fmt("%.1f", t.cost.w_plus) << " / "
-        << Fmt("%.1f", t.cost.w_minus) << " (" << t.cost.n << ") | " << Fmt("%.4f", t.median_cost_difference) << " | "
-        << Fmt("%.3f", t.cliffs_delta) << " (" << CliffsDeltaMagnitude(t.cliffs_delta) << ") | " << P(t.success.p_value)
+      o << "| " << t.second << " | " << P(t.cost.p_value) << " | " << P(t.cost_p_adjusted) << " | "
+        << Fmt("%.1f", t.cost.w_plus) << " / " << Fmt("%.1f", t.cost.w_minus) << " (" << t.cost.n << ") | "
+        << Fmt("%.4f", t.median_cost_difference) << " | " << Fmt("%.3f", t.cliffs_delta) << " ("
+        << CliffsDeltaMagnitude(t.cliffs_delta) << ") | " << P(t.success.p_value) << " | " << P(t.success_p_adjusted)
         << " | " << t.success.only_first << " / " << t.success.only_second << " | " << t.verdict << " |\n";
     }
   }
@@ -226,9 +242,9 @@ nlohmann::json ComparisonJson(const Comparison& c) {
   for (const PairedTest& t : c.tests) {
     tests.push_back({{"first", t.first},
                      {"second", t.second},
-                     {"wilcoxon", {{"p_value", t.cost.p_value}, {"w_plus", t.cost.w_plus}, {"w_minus", t.cost.w_minus},
+                     {"wilcoxon", {{"p_value", t.cost.p_value}, {"p_adjusted", t.cost_p_adjusted}, {"w_plus", t.cost.w_plus}, {"w_minus", t.cost.w_minus},
                                    {"n", t.cost.n}, {"zeros_dropped", t.cost.zeros_dropped}, {"exact", t.cost.exact}}},
-                     {"mcnemar", {{"p_value", t.success.p_value}, {"only_first", t.success.only_first},
+                     {"mcnemar", {{"p_value", t.success.p_value}, {"p_adjusted", t.success_p_adjusted}, {"only_first", t.success.only_first},
                                   {"only_second", t.success.only_second}, {"both", t.success.both},
                                   {"neither", t.success.neither}, {"exact", t.success.exact}}},
                      {"median_cost_difference", J(t.median_cost_difference)},

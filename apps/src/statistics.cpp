@@ -198,8 +198,9 @@ WilcoxonResult WilcoxonSignedRank(const std::vector<double>& x, const std::vecto
   }
 
   const double nn = n;
-  if (n <= 25 && !out.ties) {
+  if (n < kWilcoxonExactBelow && !out.ties && out.zeros_dropped == 0) {
     // Null distribution of W+: each rank 1..n enters with probability 1/2.
+    // The counts are integers below 2^49, exact in doubles.
     out.exact = true;
     const int max_w = n * (n + 1) / 2;
     std::vector<double> count(static_cast<std::size_t>(max_w) + 1, 0.0);
@@ -216,7 +217,11 @@ WilcoxonResult WilcoxonSignedRank(const std::vector<double>& x, const std::vecto
   const double mu = nn * (nn + 1.0) / 4.0;
   const double variance = nn * (nn + 1.0) * (2.0 * nn + 1.0) / 24.0 - tie_term / 48.0;
   if (!(variance > 0.0)) return out;  // cannot happen for n >= 1, kept as a guard
-  out.z = std::max(0.0, std::fabs(out.w_plus - mu) - 0.5) / std::sqrt(variance);
+  // R's continuity correction: 0.5 towards the mean, by the sign of W+ - mu
+  // (none at W+ = mu), so |W+ - mu| = 0.25 gives |z| = 0.25 / sigma.
+  const double deviation = out.w_plus - mu;
+  const double correction = deviation > 0.0 ? 0.5 : deviation < 0.0 ? -0.5 : 0.0;
+  out.z = std::fabs(deviation - correction) / std::sqrt(variance);
   out.p_value = std::min(1.0, std::erfc(out.z / kSqrt2));
   return out;
 }

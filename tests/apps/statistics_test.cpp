@@ -213,25 +213,54 @@ TEST(Wilcoxon, TextbookExampleWithZeroAndTiesUsesTheCorrectedNormalApproximation
   EXPECT_NEAR(r.p_value, 0.6352893188352069, 1e-12);  // erfc(z / sqrt 2), Python math.erfc
 }
 
-TEST(Wilcoxon, LargeSampleWithoutTiesUsesTheNormalApproximation) {
+TEST(Wilcoxon, ExactBelowFiftyPairsAsR) {
+  // n = 30 without ties: exact, as R's wilcox.test (the normal approximation
+  // gave 0.0114 for W+ = 109 and flipped the verdict at alpha = 0.01).
   std::vector<double> x, y;
   for (int i = 1; i <= 30; ++i) {
     x.push_back(i % 4 != 3 ? i : -i);
     y.push_back(0.0);
   }
   const WilcoxonResult r = WilcoxonSignedRank(x, y);
-  EXPECT_FALSE(r.exact);
+  EXPECT_TRUE(r.exact);
   EXPECT_EQ(r.w_plus, 360.0);
-  EXPECT_NEAR(r.z, 2.612179098071551, 1e-12);
-  EXPECT_NEAR(r.p_value, 0.008996710944473048, 1e-12);
+  EXPECT_NEAR(r.p_value, 0.0076121371239423769, 1e-15);  // R: wilcox.test(x)$p.value
+  // The case, n = 30, W+ = 109: R's 2 * psignrank(109, 30).
+  std::vector<double> u, v(30, 0.0);
+  int left = 109;
+  for (int rank = 30; rank >= 1; --rank) {
+    const bool plus = rank <= left;
+    if (plus) left -= rank;
+    u.push_back(plus ? rank : -rank);
+  }
+  ASSERT_EQ(left, 0);
+  const WilcoxonResult q = WilcoxonSignedRank(u, v);
+  EXPECT_EQ(q.w_plus, 109.0);
+  EXPECT_NEAR(q.p_value, 0.0099315103143453615, 1e-15);
+}
+
+TEST(Wilcoxon, FiftyPairsAndMoreUseTheNormalApproximation) {
+  std::vector<double> x, y;
+  for (int i = 1; i <= 60; ++i) {
+    x.push_back(i % 4 != 3 ? i : -i);
+    y.push_back(0.0);
+  }
+  const WilcoxonResult r = WilcoxonSignedRank(x, y);
+  EXPECT_FALSE(r.exact);
+  EXPECT_EQ(r.w_plus, 1365.0);
+  EXPECT_NEAR(r.p_value, 0.00093616277608173895, 1e-12);  // R: wilcox.test(x)$p.value
 }
 
 TEST(Wilcoxon, ZerosAllTiesAndBadInput) {
-  // Zero differences are dropped: adding them changes nothing but the counts.
+  // Zero differences are dropped from the ranks, and (as in R) make the
+  // test use the normal approximation: R gives 0.625 and 0.58388242077036523.
   const WilcoxonResult a = WilcoxonSignedRank({1, 2, -3, 4}, {0, 0, 0, 0});
   const WilcoxonResult b = WilcoxonSignedRank({1, 2, -3, 4, 7, 7}, {0, 0, 0, 0, 7, 7});
   EXPECT_EQ(b.zeros_dropped, 2);
-  EXPECT_EQ(a.p_value, b.p_value);
+  EXPECT_TRUE(a.exact);
+  EXPECT_FALSE(b.exact);
+  EXPECT_EQ(a.p_value, 0.625);
+  EXPECT_NEAR(b.p_value, 0.58388242077036523, 1e-15);
   EXPECT_EQ(a.w_plus, b.w_plus);
   // Every pair equal: no evidence.
   const WilcoxonResult same = WilcoxonSignedRank({1, 2, 3}, {1, 2, 3});

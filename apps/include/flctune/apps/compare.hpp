@@ -10,10 +10,15 @@
 //   Wilcoxon signed-rank on the per-episode costs (A - B: positive W+ = B cheaper)
 //   McNemar on success
 //   median cost difference A - B, Cliff's delta of A's costs over B's
-// Verdict at significance alpha (default 0.01): B beats A when its success
-// rate is higher with McNemar p < alpha, or its success rate is equal and its
-// per-episode cost is lower (median difference > 0) with Wilcoxon p < alpha;
-// B loses in the mirrored cases; otherwise "no significant difference".
+// Multiple tests: Holm's step-down adjustment (HolmAdjust, R's
+// p.adjust(method = "holm")) over ALL the tests of the comparison, i.e. the
+// Wilcoxon and the McNemar test of every pair A-B (2 (k - 1) p-values for k
+// controllers); both the raw and the adjusted p are reported.
+// Verdict at significance alpha (default 0.01), on the ADJUSTED p-values: B
+// beats A when its success rate is higher with McNemar p < alpha, or its
+// success rate is not significantly different and its per-episode cost is
+// lower with Wilcoxon p < alpha; B loses in the mirrored cases; otherwise
+// "no significant difference".
 #pragma once
 
 #include <cstdint>
@@ -65,6 +70,8 @@ struct PairedTest {
   std::string first, second;  // labels (A, B)
   WilcoxonResult cost;        // on costs A - B
   McNemarResult success;      // A's success vs B's
+  double cost_p_adjusted = 1.0;     // Holm over all tests of the comparison
+  double success_p_adjusted = 1.0;  // idem
   double median_cost_difference = 0.0;  // median of (cost A - cost B); > 0: B cheaper
   double cliffs_delta = 0.0;            // of A's costs over B's; > 0: A costlier
   std::string verdict;                  // "B better", "B worse", "no significant difference"

@@ -21,23 +21,30 @@
 //     UniformInt(n); the interval is the (1-c)/2 and (1+c)/2 quantiles
 //     (type 7: linear between order statistics) of the B medians. Same seed,
 //     key and data => the same interval bit for bit, on any machine.
-//   Wilcoxon signed-rank (paired x, y): d_i = x_i - y_i; zero differences are
-//     DROPPED (Wilcoxon's original method; n counts the non-zero ones); |d|
-//     ranked 1..n with ties given their average rank; W+ = sum of the ranks
-//     of positive d, W- = n(n+1)/2 - W+.
-//       n <= 25 and no tied |d|: EXACT p from the null distribution of W+
-//         (every sign pattern equally likely; counted by dynamic programming),
-//         p = min(1, 2 P(W+ <= min(W+, W-))).
-//       otherwise: normal approximation with tie correction and continuity
-//         correction: mu = n(n+1)/4,
+//   Wilcoxon signed-rank (paired x, y), as R's wilcox.test(x, y, paired =
+//     TRUE) with its defaults (exact = NULL, correct = TRUE):
+//     d_i = x_i - y_i; zero differences are DROPPED (Wilcoxon's method; n
+//     counts the non-zero ones); |d| ranked 1..n with ties given their
+//     average rank; W+ = sum of the ranks of positive d, W- = n(n+1)/2 - W+.
+//       n < 50 (kWilcoxonExactBelow), no tied |d| and no zero d: EXACT p from
+//         the null distribution of W+ (every sign pattern equally likely;
+//         counted by dynamic programming), p = min(1, 2 P(W+ <= min(W+, W-))).
+//       otherwise (n >= 50, or ties, or zeros): the normal approximation with
+//         tie correction and continuity correction, which is what R does for
+//         ties and zeros too (an exact null over tied mid-ranks is not R's
+//         default): mu = n(n+1)/4,
 //         sigma^2 = n(n+1)(2n+1)/24 - sum_ties (t^3 - t)/48,
-//         z = max(0, |W+ - mu| - 0.5) / sigma, p = 2 (1 - Phi(z)).
+//         c = 0.5 sign(W+ - mu), z = |W+ - mu - c| / sigma, p = 2 (1 - Phi(z)).
+//     tests/apps/r_reference_test.cpp checks p against R within 1e-9.
 //   McNemar (paired binary a, b): the discordant counts
 //       b10 = #(a true, b false), b01 = #(a false, b true), m = b10 + b01.
 //       m < 25 (kMcNemarExactBelow): EXACT binomial test of b10 ~ Bin(m, 1/2),
 //         p = min(1, 2 sum_{k <= min(b10, b01)} C(m, k) / 2^m);
+//         (R: binom.test(b10, m, 0.5)$p.value);
 //       otherwise: chi-square with Edwards' continuity correction,
-//         X^2 = max(0, |b10 - b01| - 1)^2 / m, p = P(chi2_1 >= X^2).
+//         X^2 = max(0, |b10 - b01| - 1)^2 / m, p = P(chi2_1 >= X^2)
+//         (R: mcnemar.test, except at b10 = b01, where R's (0 - 1)^2 / m
+//         gives p < 1 and this gives p = 1, as binom.test does).
 //       m = 0: p = 1 (no evidence either way).
 //   Cliff's delta (x vs y, all pairs): P(X > Y) - P(X < Y), in [-1, 1];
 //     |delta| < 0.147 negligible, < 0.33 small, < 0.474 medium, else large
@@ -100,6 +107,9 @@ struct BootstrapOptions {
 // NaN in the sample. Cost O(B n); one scratch buffer, no allocation per resample.
 Interval BootstrapMedianInterval(const std::vector<double>& sample, const BootstrapOptions& options = {});
 
+// Ranked pairs below which the Wilcoxon test is exact (R's threshold).
+inline constexpr int kWilcoxonExactBelow = 50;
+
 struct WilcoxonResult {
   int pairs = 0;            // all pairs given
   int zeros_dropped = 0;    // pairs with x == y (not ranked)
@@ -107,7 +117,7 @@ struct WilcoxonResult {
   double w_plus = 0.0;      // sum of ranks of x > y
   double w_minus = 0.0;     // sum of ranks of x < y
   bool ties = false;        // some |d| share a rank
-  bool exact = false;       // p from the exact null distribution
+  bool exact = false;       // p from the exact null distribution (n < 50, no ties, no zeros)
   double z = 0.0;           // normal approximation's z (0 when exact)
   double p_value = 1.0;     // two-sided, in [0, 1]; 1 when n = 0
 };
