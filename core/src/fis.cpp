@@ -24,6 +24,15 @@ struct Annotation {
   std::string value;
 };
 
+// One '%flctune <scope> <key>: <value>' line of the trailer block.
+struct TrailerEntry {
+  int line = 0;
+  std::vector<std::string> words;  // the scope and key, e.g. {input, 2, lock-range}
+  std::string value;
+  int index = 0;  // N (1-based); 0 for engine
+  int term = 0;   // M of "term M"; 0 otherwise
+};
+
 enum class SectionKind { kSystem, kInput, kOutput, kRules };
 
 struct Section {
@@ -33,7 +42,8 @@ struct Section {
   std::vector<Annotation> annotations;  // [Input]/[Output]/[System]
 };
 
-constexpr const char* kAnnotation = "#flctune";
+constexpr const char* kAnnotation = "#flctune";  // inline annotations (flctune before issue 15)
+constexpr const char* kTrailer = "%flctune";     // the trailer block at the end of the file
 constexpr const char* kRuleBlockComment = "# RuleBlock";
 
 // MATLAB names first, then fuzzylite's extensions, with the permutation
@@ -147,14 +157,17 @@ class FisReader {
     ReadSystem(*system);
     for (const Section* s : inputs) ReadVariable(*s, true);
     for (const Section* s : outputs) ReadVariable(*s, false);
+    ApplyTrailerTerms();
     CheckCount(num_inputs_, static_cast<int>(engine_.inputs.size()), "NumInputs", "[Input]");
     CheckCount(num_outputs_, static_cast<int>(engine_.outputs.size()), "NumOutputs", "[Output]");
     if (!rules) Fail(last_line_, "expected a [Rules] section, found end of file (truncated?)");
     ReadRules(*rules);
+    ApplyTrailerBlocks();
     int total_rules = 0;
     for (const auto& b : engine_.rule_blocks) total_rules += static_cast<int>(b.rules.size());
     CheckCount(num_rules_, total_rules, "NumRules", "rule rows");
     Configure();
+    ApplyTrailerSettings();
     ValidateOrThrow(engine_, source_);
     return std::move(engine_);
   }
@@ -183,6 +196,10 @@ class FisReader {
       if (!trimmed.empty()) ++lines_seen_;
       // Annotations and fuzzylite's block separators are comments to every
       // other reader; recognise them before comments are stripped.
+      if (trimmed.rfind(kTrailer, 0) == 0) {
+        trailer_.push_back(ParseTrailer(trimmed, number));
+        continue;
+      }
       if (trimmed.rfind(kAnnotation, 0) == 0) {
         if (!current) Fail(number, "expected a section before " + Quote(trimmed));
         Annotation a = ParseAnnotation(trimmed, number);
@@ -257,6 +274,125 @@ class FisReader {
     std::size_t colon = body.find(':');
     if (colon == std::string::npos) Fail(number, "expected '#flctune key: value', found " + Quote(trimmed));
     return Annotation{number, Trim(body.substr(0, colon)), Trim(body.substr(colon + 1))};
+  }
+
+  // "%flctune input 2 term 1: Ramp 0.3 0" -> scope {input, 2, term, 1}, value.
+  TrailerEntry ParseTrailer(const std::string& trimmed, int number) const {
+    const std::string body = Trim(trimmed.substr(std::string(kTrailer).size()));
+    const std::size_t colon = body.find(':');
+    if (colon == std::string::npos) Fail(number, "expected '%flctune <scope> <key>: <value>', found " + Quote(trimmed));
+    TrailerEntry t;
+    t.line = number;
+    t.words = SplitWords(body.substr(0, colon));
+    t.value = Trim(body.substr(colon + 1));
+    const std::size_t n = t.words.size();
+    const std::string& w0 = n ? t.words[0] : std::string();
+    const bool ok = (w0 == "engine" && n == 2) ||
+                    ((w0 == "input" || w0 == "output" || w0 == "block" || w0 == "rule") && n == 3) ||
+                    ((w0 == "input" || w0 == "output") && n == 4 && t.words[2] == "term");
+    if (!ok) {
+      Fail(number, "expected '%flctune' engine KEY, input|output|block|rule N KEY or input|output N term M, found " +
+                       Quote(trimmed));
+    }
+    if (n >= 3) t.index = Index(t.words[1], number);
+    if (n == 4) t.term = Index(t.words[3], number);
+    return t;
+  }
+
+  int Index(const std::string& word, int line) const {
+    const double v = Number(word, line);
+    if (!(v >= 1 && v <= 1e6) || v != std::floor(v)) Fail(line, "expected an index >= 1, found " + Quote(word));
+    return static_cast<int>(v);
+  }
+
+  // The trailer's terms replace the MATLAB stand-ins of the MF lines.
+  void ApplyTrailerTerms() {
+    for (const TrailerEntry& t : trailer_) {
+      if (t.term == 0) continue;
+      const bool input = t.words[0] == "input";
+      const std::size_t count = input ? engine_.inputs.size() : engine_.outputs.size();
+      if (static_cast<std::size_t>(t.index) > count) Fail(t.line, "no " + t.words[0] + " " + t.words[1]);
+      std::vector<Term>& terms = input ? engine_.inputs[static_cast<std::size_t>(t.index - 1)].terms
+                                       : engine_.outputs[static_cast<std::size_t>(t.index - 1)].terms;
+      if (static_cast<std::size_t>(t.term) > terms.size()) Fail(t.line, "no term " + t.words[3] + " in " + t.words[0] + " " + t.words[1]);
+      Term& term = terms[static_cast<std::size_t>(t.term - 1)];
+      try {
+        term = ParseTermText(term.name, t.value, static_cast<int>(engine_.inputs.size()));
+      } catch (const std::invalid_argument& e) {
+        Fail(t.line, "term " + Quote(term.name) + ": " + e.what());
+      }
+    }
+  }
+
+  // "block N first-rule: R" splits the rule rows into blocks (R ascending,
+  // the first 1); "block N name: ..." names them.
+  void ApplyTrailerBlocks() {
+    std::vector<std::pair<int, const TrailerEntry*>> firsts;  // block index, entry
+    for (const TrailerEntry& t : trailer_) {
+      if (t.words[0] == "block" && t.words[2] == "first-rule") firsts.push_back({t.index, &t});
+    }
+    if (firsts.empty()) return;
+    if (engine_.rule_blocks.size() != 1) {
+      Fail(firsts.front().second->line, "'%flctune block N first-rule' with '# RuleBlock' lines in [Rules]");
+    }
+    std::vector<Rule> rules = std::move(engine_.rule_blocks.front().rules);
+    engine_.rule_blocks.clear();
+    int expected_first = 1;
+    for (std::size_t b = 0; b < firsts.size(); ++b) {
+      const TrailerEntry& t = *firsts[b].second;
+      const int first = Index(t.value, t.line);
+      const int next = b + 1 < firsts.size() ? Index(firsts[b + 1].second->value, firsts[b + 1].second->line)
+                                              : static_cast<int>(rules.size()) + 1;
+      if (firsts[b].first != static_cast<int>(b) + 1 || first != expected_first || next < first ||
+          next > static_cast<int>(rules.size()) + 1) {
+        Fail(t.line, "expected block " + std::to_string(b + 1) + " first-rule: " + std::to_string(expected_first) +
+                         " (blocks in order, rules 1.." + std::to_string(rules.size()) + "), found " + Quote(t.value));
+      }
+      RuleBlock block;
+      for (int r = first; r < next; ++r) block.rules.push_back(std::move(rules[static_cast<std::size_t>(r - 1)]));
+      engine_.rule_blocks.push_back(std::move(block));
+      expected_first = next;
+    }
+    block_annotations_.assign(engine_.rule_blocks.size(), {});
+    for (const TrailerEntry& t : trailer_) {
+      if (t.words[0] == "block" && t.words[2] == "name") {
+        if (static_cast<std::size_t>(t.index) > engine_.rule_blocks.size()) Fail(t.line, "no block " + t.words[1]);
+        engine_.rule_blocks[static_cast<std::size_t>(t.index - 1)].name = t.value;
+      }
+    }
+  }
+
+  // Everything else, after Configure() (as the inline annotations).
+  void ApplyTrailerSettings() {
+    std::vector<Rule*> rows;
+    for (RuleBlock& b : engine_.rule_blocks) {
+      for (Rule& r : b.rules) rows.push_back(&r);
+    }
+    for (const TrailerEntry& t : trailer_) {
+      const std::string& scope = t.words[0];
+      if (t.term != 0) continue;
+      const std::string& key = t.words.back();
+      const Annotation a{t.line, key, t.value};
+      const auto i = static_cast<std::size_t>(t.index - 1);
+      if (scope == "engine") {
+        if (key != "description") Fail(t.line, "unknown engine annotation " + Quote(key));
+        engine_.description = t.value;
+      } else if (scope == "input") {
+        if (i >= engine_.inputs.size()) Fail(t.line, "no input " + t.words[1]);
+        ApplyVariable(a, engine_.inputs[i], nullptr);
+      } else if (scope == "output") {
+        if (i >= engine_.outputs.size()) Fail(t.line, "no output " + t.words[1]);
+        ApplyVariable(a, engine_.outputs[i], &engine_.outputs[i]);
+      } else if (scope == "block") {
+        if (key == "first-rule" || key == "name") continue;
+        if (i >= engine_.rule_blocks.size()) Fail(t.line, "no block " + t.words[1]);
+        ApplyBlock(a, engine_.rule_blocks[i]);
+      } else {
+        if (i >= rows.size()) Fail(t.line, "no rule " + t.words[1]);
+        if (key != "enabled") Fail(t.line, "unknown rule annotation " + Quote(key));
+        rows[i]->enabled = Bool(a);
+      }
+    }
   }
 
   static std::pair<std::string, std::string> KeyValue(const Line& l, const FisReader& r) {
@@ -659,6 +795,10 @@ class FisReader {
         }
       } else if (o && a.key == "defuzzifier") {
         o->defuzzifier = ParseDefuzzifier(a.value);
+      } else if (o && a.key == "default") {
+        o->default_value = Number(a.value, a.line);
+      } else if (o && a.key == "lock-previous") {
+        o->lock_previous_value = Bool(a);
       } else {
         Fail(a.line, "unknown variable annotation " + Quote(a.key));
       }
@@ -710,6 +850,7 @@ class FisReader {
   const std::string& source_;
   std::vector<Section> sections_;
   std::vector<RuleEvent> rule_events_;
+  std::vector<TrailerEntry> trailer_;
   int inputs_seen_ = 0, outputs_seen_ = 0, lines_seen_ = 0, last_line_ = 0;
   Engine engine_;
   std::pair<int, int> num_inputs_{0, 0}, num_outputs_{0, 0}, num_rules_{0, 0};  // value, line
@@ -803,25 +944,72 @@ std::string RuleRow(const Rule& rule, const Engine& e, const std::string& where)
   return row;
 }
 
-std::string Terms(const std::vector<Term>& terms) {
+// The MATLAB/Octave membership function of a term, in FIS parameter order,
+// or nullopt when neither has one. Ramps become trapezoids whose flat top
+// runs past the variable's range (exact over the range and one range-width
+// beyond it); linsmf/linzmf would be exact everywhere, but Octave's
+// fuzzy-logic-toolkit (0.4.6) and MATLAB before R2022b do not have them.
+struct MatlabTerm {
+  std::string type;
+  std::vector<double> parameters;
+};
+
+std::optional<MatlabTerm> ToMatlab(const Term& t, double lo, double hi) {
+  const FisType* type = FindFisType(t.kind);
+  const std::vector<double>& v = t.parameters;
+  switch (t.kind) {
+    case TermKind::kRamp: {
+      if (v.size() != 2 || !(v[0] != v[1])) return std::nullopt;  // a step: no trapmf without a 0/0
+      double w = hi - lo;
+      if (!std::isfinite(w) || w <= 0.0) w = 1.0;
+      if (v[0] < v[1]) {
+        const double top = std::max(std::isfinite(hi) ? hi : v[1], v[1]) + w;
+        return MatlabTerm{"trapmf", {v[0], v[1], top, top + w}};
+      }
+      const double top = std::min(std::isfinite(lo) ? lo : v[1], v[1]) - w;
+      return MatlabTerm{"trapmf", {top - w, top, v[1], v[0]}};
+    }
+    case TermKind::kTriangle: case TermKind::kTrapezoid: case TermKind::kGaussian:
+    case TermKind::kGaussianProduct: case TermKind::kBell: case TermKind::kSigmoid:
+    case TermKind::kSigmoidDifference: case TermKind::kSigmoidProduct: case TermKind::kSShape:
+    case TermKind::kZShape: case TermKind::kPiShape: case TermKind::kConstant: case TermKind::kLinear: {
+      std::vector<double> fis = v;
+      if (!type->order.empty() && v.size() >= type->order.size()) {
+        for (std::size_t k = 0; k < type->order.size(); ++k) fis[static_cast<std::size_t>(type->order[k])] = v[k];
+      }
+      return MatlabTerm{type->name, fis};
+    }
+    default:
+      return std::nullopt;  // Rectangle, Cosine, Spike, Concave, Binary, Discrete: fuzzylite's own
+  }
+}
+
+// MF lines in MATLAB/Octave form; what they cannot say (the original ramp,
+// a height) goes to `trailer` as "<scope> term <i>: <FLL term>".
+std::string Terms(const std::vector<Term>& terms, double lo, double hi, const std::string& scope,
+                  std::vector<std::string>& trailer) {
   std::string out;
   for (std::size_t i = 0; i < terms.size(); ++i) {
     const Term& t = terms[i];
-    const FisType* type = FindFisType(t.kind);
-    std::vector<double> v = TermValuesWithHeight(t);
-    std::vector<double> fis = v;
-    if (type && !type->order.empty() && v.size() >= type->order.size()) {
-      for (std::size_t k = 0; k < type->order.size(); ++k) fis[static_cast<std::size_t>(type->order[k])] = v[k];
+    const std::optional<MatlabTerm> m = ToMatlab(t, lo, hi);
+    if (!m) {
+      throw std::invalid_argument(scope + " term '" + t.name + "': " + TermKindName(t.kind) +
+                                  " has no MATLAB/Octave membership function (FIS export refused; use FLL, FCL or JSON)");
     }
-    out += "MF" + std::to_string(i + 1) + "='" + t.name + "':'" + (type ? type->name : "?") + "',[";
-    for (std::size_t k = 0; k < fis.size(); ++k) out += (k ? " " : "") + FormatNumber(fis[k]);
+    if (t.kind == TermKind::kRamp || t.height != 1.0) {
+      std::string fll = TermKindName(t.kind);
+      for (double x : TermValuesWithHeight(t)) fll += " " + FormatNumber(x);
+      trailer.push_back(scope + " term " + std::to_string(i + 1) + ": " + fll);
+    }
+    out += "MF" + std::to_string(i + 1) + "='" + t.name + "':'" + m->type + "',[";
+    for (std::size_t k = 0; k < m->parameters.size(); ++k) out += (k ? " " : "") + FormatNumber(m->parameters[k]);
     out += "]\n";
   }
   return out;
 }
 
-std::string Annotate(const std::string& key, const std::string& value) {
-  return std::string(kAnnotation) + " " + key + ": " + value + "\n";
+std::string Annotate(const std::string& scope, const std::string& key, const std::string& value) {
+  return scope + " " + key + ": " + value;
 }
 
 std::string OneLine(const std::string& s) {
@@ -838,7 +1026,7 @@ Engine ReadFis(const std::string& text, const std::string& source_name) {
 
 std::string WriteFis(const Engine& engine) {
   // The [System] norms: the first block's (as fuzzylite), or the MATLAB
-  // defaults; anything that differs is annotated per block or output.
+  // defaults; anything that differs goes to the trailer per block or output.
   std::optional<TNorm> conj, imp;
   std::optional<SNorm> disj, agg;
   bool found_conj = false, found_disj = false, found_imp = false, found_agg = false;
@@ -860,18 +1048,30 @@ std::string WriteFis(const Engine& engine) {
       }
     }
   }
+  if (any_weighted && (any_integral || !weighted_all_tsk)) {
+    throw std::invalid_argument(std::string("a ") + (any_integral ? "hybrid" : "Tsukamoto") +
+                                " engine: MATLAB and Octave FIS types are only 'mamdani' and 'sugeno' (FIS export "
+                                "refused; use FLL, FCL or JSON)");
+  }
+  const std::string type = any_weighted ? "sugeno" : "mamdani";
+  // MATLAB's Sugeno FIS fixes implication 'prod' and aggregation 'sum', and
+  // Octave's combines the rules concluding one constant with AggMethod: only
+  // 'sum' gives the weighted average of every rule, as fuzzylite computes it
+  // (a weighted defuzzifier ignores the aggregation), so a Sugeno FIS always
+  // says 'sum'; the outputs' own aggregation goes to the trailer.
   if (!found_conj) conj = TNorm::kMinimum;
   if (!found_disj) disj = SNorm::kMaximum;
-  if (!found_imp) imp = TNorm::kMinimum;
+  if (!found_imp) imp = any_weighted ? TNorm::kAlgebraicProduct : TNorm::kMinimum;
   if (!found_agg) agg = SNorm::kMaximum;
-  std::string type = any_integral && any_weighted ? "hybrid"
-                     : any_weighted               ? (weighted_all_tsk ? "sugeno" : "tsukamoto")
-                                                  : "mamdani";
+  if (any_weighted) agg = SNorm::kUnboundedSum;
+  std::vector<std::string> trailer;  // "<scope> <key>: <value>", written as '%flctune' comments at the end
+
   std::ostringstream fis;
-  fis << "% Written by flctune. '#flctune' lines keep what FIS cannot express; other readers skip them.\n\n";
+  fis << "% Written by flctune for MATLAB and Octave's fuzzy-logic-toolkit. The '%flctune' comments at the end\n"
+         "% keep what FIS cannot express (fuzzylite's ramps, heights, per-block norms...) for flctune's reader.\n";
   fis << "[System]\n";
   fis << "Name='" << engine.name << "'\n";
-  if (!engine.description.empty()) fis << Annotate("description", OneLine(engine.description));
+  if (!engine.description.empty()) trailer.push_back(Annotate("engine", "description", OneLine(engine.description)));
   fis << "Type='" << type << "'\n";
   fis << "Version=2.0\n";
   fis << "NumInputs=" << engine.inputs.size() << "\n";
@@ -890,25 +1090,29 @@ std::string WriteFis(const Engine& engine) {
 
   for (std::size_t i = 0; i < engine.inputs.size(); ++i) {
     const InputVariable& v = engine.inputs[i];
+    const std::string scope = "input " + std::to_string(i + 1);
     fis << "[Input" << i + 1 << "]\n";
     fis << "Name='" << v.name << "'\n";
-    if (!v.description.empty()) fis << Annotate("description", OneLine(v.description));
-    if (!v.enabled) fis << "Enabled=0\n";
-    if (v.lock_value_in_range) fis << Annotate("lock-range", "true");
+    if (!v.description.empty()) trailer.push_back(Annotate(scope, "description", OneLine(v.description)));
+    if (!v.enabled) trailer.push_back(Annotate(scope, "enabled", "false"));
+    if (v.lock_value_in_range) trailer.push_back(Annotate(scope, "lock-range", "true"));
     fis << "Range=[" << FormatNumber(v.minimum) << " " << FormatNumber(v.maximum) << "]\n";
-    fis << "NumMFs=" << v.terms.size() << "\n" << Terms(v.terms) << "\n";
+    fis << "NumMFs=" << v.terms.size() << "\n" << Terms(v.terms, v.minimum, v.maximum, scope, trailer) << "\n";
   }
   for (std::size_t i = 0; i < engine.outputs.size(); ++i) {
     const OutputVariable& v = engine.outputs[i];
+    const std::string scope = "output " + std::to_string(i + 1);
     fis << "[Output" << i + 1 << "]\n";
     fis << "Name='" << v.name << "'\n";
-    if (!v.description.empty()) fis << Annotate("description", OneLine(v.description));
-    if (!v.enabled) fis << "Enabled=0\n";
+    if (!v.description.empty()) trailer.push_back(Annotate(scope, "description", OneLine(v.description)));
+    if (!v.enabled) trailer.push_back(Annotate(scope, "enabled", "false"));
     fis << "Range=[" << FormatNumber(v.minimum) << " " << FormatNumber(v.maximum) << "]\n";
-    if (!std::isnan(v.default_value)) fis << "Default=" << FormatNumber(v.default_value) << "\n";
-    if (v.lock_previous_value) fis << "LockPrevious=1\n";
-    if (v.lock_value_in_range) fis << "LockRange=1\n";
-    if (v.aggregation != agg) fis << Annotate("aggregation", v.aggregation ? SNormName(*v.aggregation) : "none");
+    if (!std::isnan(v.default_value)) trailer.push_back(Annotate(scope, "default", FormatNumber(v.default_value)));
+    if (v.lock_previous_value) trailer.push_back(Annotate(scope, "lock-previous", "true"));
+    if (v.lock_value_in_range) trailer.push_back(Annotate(scope, "lock-range", "true"));
+    if (v.aggregation != agg) {
+      trailer.push_back(Annotate(scope, "aggregation", v.aggregation ? SNormName(*v.aggregation) : "none"));
+    }
     // What the reader would infer for this output; annotate when different.
     Defuzzifier plain;
     plain.kind = read_back_defuzz;
@@ -918,26 +1122,44 @@ std::string WriteFis(const Engine& engine) {
     const Defuzzifier& d = v.defuzzifier;
     const bool same = d.kind == plain.kind && (!IsIntegral(d.kind) || d.resolution == plain.resolution) &&
                       (IsIntegral(d.kind) || d.kind == DefuzzifierKind::kNone || d.type == plain.type);
-    if (!same) fis << Annotate("defuzzifier", FormatDefuzzifier(d));
-    fis << "NumMFs=" << v.terms.size() << "\n" << Terms(v.terms) << "\n";
+    if (!same) trailer.push_back(Annotate(scope, "defuzzifier", FormatDefuzzifier(d)));
+    fis << "NumMFs=" << v.terms.size() << "\n" << Terms(v.terms, v.minimum, v.maximum, scope, trailer) << "\n";
   }
   fis << "[Rules]\n";
+  std::size_t row = 0;
   for (std::size_t b = 0; b < engine.rule_blocks.size(); ++b) {
     const RuleBlock& block = engine.rule_blocks[b];
-    // A block separator whenever the block is not the sole, unnamed one, so
-    // names and block boundaries survive.
-    if (engine.rule_blocks.size() > 1 || !block.name.empty()) fis << kRuleBlockComment << " " << block.name << "\n";
-    if (!block.description.empty()) fis << Annotate("description", OneLine(block.description));
-    if (!block.enabled) fis << Annotate("enabled", "false");
-    if (block.conjunction != conj) fis << Annotate("conjunction", block.conjunction ? TNormName(*block.conjunction) : "none");
-    if (block.disjunction != disj) fis << Annotate("disjunction", block.disjunction ? SNormName(*block.disjunction) : "none");
-    if (block.implication != imp) fis << Annotate("implication", block.implication ? TNormName(*block.implication) : "none");
-    if (block.activation.kind != ActivationKind::kGeneral) fis << Annotate("activation", FormatActivation(block.activation));
+    const std::string scope = "block " + std::to_string(b + 1);
+    // Block boundaries whenever the block is not the sole, unnamed one, so
+    // names and boundaries survive (MATLAB and Octave merge the blocks).
+    if (engine.rule_blocks.size() > 1 || !block.name.empty()) {
+      trailer.push_back(Annotate(scope, "first-rule", std::to_string(row + 1)));
+      trailer.push_back(Annotate(scope, "name", block.name));
+    }
+    if (!block.description.empty()) trailer.push_back(Annotate(scope, "description", OneLine(block.description)));
+    if (!block.enabled) trailer.push_back(Annotate(scope, "enabled", "false"));
+    if (block.conjunction != conj) {
+      trailer.push_back(Annotate(scope, "conjunction", block.conjunction ? TNormName(*block.conjunction) : "none"));
+    }
+    if (block.disjunction != disj) {
+      trailer.push_back(Annotate(scope, "disjunction", block.disjunction ? SNormName(*block.disjunction) : "none"));
+    }
+    if (block.implication != imp) {
+      trailer.push_back(Annotate(scope, "implication", block.implication ? TNormName(*block.implication) : "none"));
+    }
+    if (block.activation.kind != ActivationKind::kGeneral) {
+      trailer.push_back(Annotate(scope, "activation", FormatActivation(block.activation)));
+    }
     for (std::size_t r = 0; r < block.rules.size(); ++r) {
       const std::string where = "rule block " + std::to_string(b + 1) + " '" + block.name + "', rule " + std::to_string(r + 1);
-      if (!block.rules[r].enabled) fis << Annotate("rule-enabled", "false");
+      ++row;
+      if (!block.rules[r].enabled) trailer.push_back(Annotate("rule " + std::to_string(row), "enabled", "false"));
       fis << RuleRow(block.rules[r], engine, where) << "\n";
     }
+  }
+  if (!trailer.empty()) {
+    fis << "\n";
+    for (const std::string& t : trailer) fis << kTrailer << " " << t << "\n";
   }
   return fis.str();
 }

@@ -316,6 +316,15 @@ Term MakeTerm(std::string name, TermKind kind, const std::vector<double>& values
   return t;
 }
 
+Term ParseTermText(std::string name, std::string_view text, int n_inputs) {
+  const std::vector<std::string> words = SplitWords(text);
+  const std::optional<TermKind> kind = words.empty() ? std::nullopt : TermKindFromName(words[0]);
+  if (!kind) throw std::invalid_argument("expected a term 'Kind parameters...', found " + Quote(text));
+  std::vector<double> values;
+  for (std::size_t i = 1; i < words.size(); ++i) values.push_back(ParseNumber(words[i]));
+  return MakeTerm(std::move(name), *kind, values, n_inputs);
+}
+
 std::vector<double> TermValuesWithHeight(const Term& t) {
   std::vector<double> v = t.parameters;
   if (t.height != 1.0 && t.kind != TermKind::kConstant && t.kind != TermKind::kLinear) v.push_back(t.height);

@@ -73,6 +73,10 @@ Activation ParseActivation(std::string_view text);       // throws invalid_argum
 // coefficients; Constant exactly one. Throws invalid_argument
 // "Triangle takes 3 parameters (4 with height), found 2".
 Term MakeTerm(std::string name, TermKind kind, const std::vector<double>& values, int n_inputs);
+// A term from its FLL text after the name, "Triangle 0 1 2" (the kind, then
+// MakeTerm's values): the annotations of the FIS and FCL writers. Throws
+// invalid_argument for an unknown kind, a bad number or a bad count.
+Term ParseTermText(std::string name, std::string_view text, int n_inputs);
 // Parameters in FLL order followed by the height when it is not 1.
 std::vector<double> TermValuesWithHeight(const Term& t);
 

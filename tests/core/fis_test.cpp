@@ -3,10 +3,13 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <filesystem>
+#include <sstream>
 
 #include "core/format_testing.hpp"
 #include "flctune/core/error.hpp"
 #include "flctune/core/fis.hpp"
+#include "flctune/core/fll.hpp"
 
 namespace flctune::core {
 namespace {
@@ -135,12 +138,64 @@ MF1='a':'trimf',[0 0.5 1]
   EXPECT_EQ(t[5].height, 0.5);  // fuzzylite's trailing height
   EXPECT_EQ(t[6].kind, TermKind::kDiscrete);
   EXPECT_EQ(t[6].parameters, (std::vector<double>{0, 0, 1, 1, 2, 0}));
-  // Written back in MATLAB order.
-  const std::string written = WriteFis(e);
+  // MATLAB has no discretemf: the writer refuses it, naming the term.
+  try {
+    WriteFis(e);
+    ADD_FAILURE() << "wrote a discretemf";
+  } catch (const std::invalid_argument& ex) {
+    EXPECT_NE(std::string(ex.what()).find("input 1 term 'pts': Discrete has no MATLAB/Octave membership function"),
+              std::string::npos)
+        << ex.what();
+  }
+  // Written back in MATLAB order, the height in the trailer (MATLAB has none).
+  Engine matlab = e;
+  matlab.inputs[0].terms.pop_back();
+  const std::string written = WriteFis(matlab);
   EXPECT_NE(written.find("MF1='bell':'gbellmf',[2 4 6]"), std::string::npos) << written;
   EXPECT_NE(written.find("MF3='dsig':'dsigmf',[1 2 3 4]"), std::string::npos) << written;
   EXPECT_NE(written.find("MF5='g2':'gauss2mf',[0.5 1 0.7 2]"), std::string::npos) << written;
-  EXPECT_NE(written.find("MF6='tri_h':'trimf',[0 1 2 0.5]"), std::string::npos) << written;
+  EXPECT_NE(written.find("MF6='tri_h':'trimf',[0 1 2]\n"), std::string::npos) << written;
+  EXPECT_NE(written.find("\n%flctune input 1 term 6: Triangle 0 1 2 0.5\n"), std::string::npos) << written;
+  EXPECT_TRUE(testing::DiffEngines(matlab, ReadFis(written, "orders2.fis")).empty());
+}
+
+// What MATLAB and Octave read: their MF names only (ramps as trapmf with the
+// flat part outside the range), Octave's key order, every extension in one
+// comment block at the end.
+TEST(Fis, PaperControllerExportHasOnlyMatlabNamesAndRoundTrips) {
+  const auto path = std::filesystem::path(FLCTUNE_SOURCE_DIR) / "configs/controllers/paper_handmade.fll";
+  const Engine e = ReadFll(testing::ReadText(path), path.string());
+  const std::string fis = WriteFis(e);
+  for (const char* fuzzylite_only : {"rampmf", "#flctune", "# RuleBlock", "Default=", "LockPrevious=", "LockRange=",
+                                     "Enabled=", "'hybrid'", "'tsukamoto'"}) {
+    EXPECT_EQ(fis.find(fuzzylite_only), std::string::npos) << fuzzylite_only << "\n" << fis;
+  }
+  EXPECT_NE(fis.find("Type='sugeno'"), std::string::npos);
+  EXPECT_NE(fis.find("DefuzzMethod='wtaver'"), std::string::npos);
+  // goal_distance [0, 10]: Zero = Ramp 0.3 0 (falling), Far = Ramp 1 2 (rising).
+  EXPECT_NE(fis.find("MF1='Zero':'trapmf',[-20 -10 0 0.3]"), std::string::npos) << fis;
+  EXPECT_NE(fis.find("MF3='Far':'trapmf',[1 2 20 30]"), std::string::npos) << fis;
+  // Every line after the first %flctune line is one (the trailer block).
+  const std::size_t trailer = fis.find("\n%flctune ");
+  ASSERT_NE(trailer, std::string::npos);
+  std::istringstream tail(fis.substr(trailer + 1));
+  for (std::string line; std::getline(tail, line);) EXPECT_EQ(line.rfind("%flctune ", 0), 0u) << line;
+  // Octave's readfis wants Name, Range, NumMFs, then the MF lines.
+  const std::size_t input = fis.find("[Input1]\n");
+  EXPECT_EQ(fis.substr(input, 60).find("[Input1]\nName='goal_distance'\nRange=[0 10]\nNumMFs=3\nMF1="), 0u)
+      << fis.substr(input, 80);
+  const Engine back = ReadFis(fis, "paper.fis");
+  EXPECT_TRUE(testing::DiffEngines(e, back, true).empty()) << testing::Join(testing::DiffEngines(e, back, true));
+  EXPECT_EQ(back.rule_blocks.size(), e.rule_blocks.size());
+  EXPECT_EQ(WriteFis(back), fis);
+}
+
+TEST(Fis, RefusesEnginesMatlabCannotHold) {
+  for (const char* example : {"hybrid/tipper", "tsukamoto/tsukamoto", "mamdani/AllTerms"}) {
+    const auto path = testing::ExamplesDir() / (std::string(example) + ".fll");
+    if (!std::filesystem::exists(path)) GTEST_SKIP() << "no " << path;
+    EXPECT_THROW(WriteFis(ReadFll(testing::ReadText(path), path.string())), std::invalid_argument) << example;
+  }
 }
 
 // Hedge codes as fuzzylite's FisImporter: .01 seldom, .05 somewhat, .2 very,
@@ -200,10 +255,14 @@ TEST(Fis, FuzzyliteOutputKeys) {
   EXPECT_TRUE(e.outputs[0].lock_previous_value);
   EXPECT_TRUE(e.outputs[0].lock_value_in_range);
   EXPECT_FALSE(e.outputs[0].enabled);
+  // Written in the trailer, where MATLAB's and Octave's readers skip them.
   const std::string written = WriteFis(e);
-  for (const char* key : {"Default=7.5", "LockPrevious=1", "LockRange=1", "Enabled=0"}) {
-    EXPECT_NE(written.find(key), std::string::npos) << key;
+  for (const char* key : {"%flctune output 1 default: 7.5\n", "%flctune output 1 lock-previous: true\n",
+                          "%flctune output 1 lock-range: true\n", "%flctune output 1 enabled: false\n"}) {
+    EXPECT_NE(written.find(key), std::string::npos) << key << written;
   }
+  EXPECT_EQ(written.find("Default="), std::string::npos) << written;
+  EXPECT_TRUE(testing::DiffEngines(e, ReadFis(written, "keys2.fis")).empty());
 }
 
 TEST(Fis, AnnotationsCarryWhatFisCannot) {
@@ -214,15 +273,21 @@ TEST(Fis, AnnotationsCarryWhatFisCannot) {
   e.inputs[0].lock_value_in_range = true;
   e.description = "annotated";
   const std::string written = WriteFis(e);
-  EXPECT_NE(written.find("#flctune defuzzifier: Centroid 500"), std::string::npos) << written;
-  EXPECT_NE(written.find("#flctune activation: First 2 0.1"), std::string::npos) << written;
-  EXPECT_NE(written.find("#flctune rule-enabled: false"), std::string::npos) << written;
-  EXPECT_NE(written.find("#flctune lock-range: true"), std::string::npos) << written;
+  EXPECT_NE(written.find("%flctune output 1 defuzzifier: Centroid 500"), std::string::npos) << written;
+  EXPECT_NE(written.find("%flctune block 1 activation: First 2 0.1"), std::string::npos) << written;
+  EXPECT_NE(written.find("%flctune rule 2 enabled: false"), std::string::npos) << written;
+  EXPECT_NE(written.find("%flctune input 1 lock-range: true"), std::string::npos) << written;
+  EXPECT_NE(written.find("%flctune engine description: annotated"), std::string::npos) << written;
   const Engine back = ReadFis(written, "annotated.fis");
   EXPECT_TRUE(testing::DiffEngines(e, back).empty()) << testing::Join(testing::DiffEngines(e, back));
   // Without annotations the file is plain FIS (what fuzzylite and MATLAB read).
   const Engine plain = ReadFis(kMatlabTipper, "tipper.fis");
-  EXPECT_EQ(WriteFis(plain).find("\n#flctune"), std::string::npos) << WriteFis(plain);
+  EXPECT_EQ(WriteFis(plain).find("\n%flctune "), std::string::npos) << WriteFis(plain);
+  // The inline annotations of older flctune files still read.
+  std::string old_style = kMatlabTipper;
+  const std::string range = "Range=[0 10]\n";
+  old_style.replace(old_style.find(range), range.size(), range + "#flctune lock-range: true\n");
+  EXPECT_TRUE(ReadFis(old_style, "old.fis").inputs[0].lock_value_in_range);
 }
 
 TEST(Fis, RefusesRulesFisCannotExpress) {

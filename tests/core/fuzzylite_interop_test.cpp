@@ -196,7 +196,7 @@ TEST(FuzzyliteInterop, OurFllAndFisExportsReproduceOurOutputsInFuzzylite) {
     std::string plain;
     std::istringstream lines(fis);
     for (std::string line; std::getline(lines, line);) {
-      if (line.rfind("#flctune", 0) != 0) plain += line + "\n";
+      if (line.rfind("#flctune", 0) != 0 && line.rfind("%flctune", 0) != 0) plain += line + "\n";
     }
     ++fis_tried;
     const auto fis_path = dir / "engine.fis";

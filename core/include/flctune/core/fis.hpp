@@ -43,17 +43,41 @@
 // DefuzzMethod is integral, since an integral defuzzifier over constants is
 // meaningless; this is how the 'hybrid' examples are meant to be read.
 //
-// Exact round trip: what FIS cannot carry (per-block norms and activation,
-// per-output defuzzifier, resolution, aggregation, input lock-range,
-// descriptions, disabled rules) is written as annotation comments that
-// fuzzylite and MATLAB skip as comments and this reader applies:
-//   #flctune <key>: <value in FLL spelling>
-// e.g. `#flctune defuzzifier: Centroid 200` inside [Output2],
-// `#flctune conjunction: none` after `# RuleBlock mamdani`,
-// `#flctune rule-enabled: false` before a rule row. Keys: description,
-// enabled, lock-range, aggregation, defuzzifier, conjunction, disjunction,
-// implication, activation, rule-enabled. Numbers are written with the
-// shortest text that reads back to the same double.
+// Writing (issue 15): WriteFis writes what MATLAB (R2019b or later) and
+// Octave's fuzzy-logic-toolkit (0.4.6) read, in the order Octave's strict
+// readfis expects ([System] keys from Name to DefuzzMethod, then Name, Range,
+// NumMFs and the MF lines of each variable, then the rule rows), with only
+// their membership functions (trimf trapmf gaussmf gauss2mf gbellmf sigmf
+// dsigmf psigmf smf zmf pimf constant linear), Type 'mamdani' or 'sugeno', and
+// their method names (min prod max probor sum centroid bisector mom lom som
+// wtaver wtsum; Octave's einstein_product, hamacher_sum, ... for the other
+// norms). fuzzylite's Ramp becomes trapmf with its flat top (or foot)
+// outside the range: [s e hi+w hi+2w] rising, [lo-2w lo-w e s] falling, w =
+// the range's width, exact on the range and one width beyond it (linsmf and
+// linzmf would be exact, but Octave and MATLAB before R2022b lack them).
+// Refused (std::invalid_argument): Rectangle, Cosine, Spike, Concave, Binary,
+// Discrete and degenerate (start = end) Ramp terms, hybrid and Tsukamoto
+// engines. Rule codes carry hedges as fuzzylite's fractions, which Octave
+// reads (as powers) and MATLAB does not.
+//
+// Exact round trip: what FIS cannot carry (the original ramps, term
+// heights, per-block norms and activation, block names and boundaries,
+// per-output defuzzifier, resolution, aggregation, default, lock-previous,
+// lock-range, enabled, descriptions, disabled rules) is written in ONE block
+// of comment lines at the end of the file, which MATLAB, Octave and fuzzylite
+// skip and this reader applies:
+//   %flctune <scope> <key>: <value in FLL spelling>
+// scope: engine | input N | output N | block N | rule N (1-based; rules
+// numbered in file order) | input N term M | output N term M, e.g.
+//   %flctune input 1 term 1: Ramp 0.3 0
+//   %flctune output 2 defuzzifier: Centroid 200
+//   %flctune block 2 first-rule: 13
+//   %flctune block 2 name: avoidance
+//   %flctune rule 7 enabled: false
+// The reader also accepts the inline '#flctune <key>: <value>' annotations
+// and '# RuleBlock' lines of older flctune and of fuzzylite's exporter.
+// Numbers are written with the shortest text that reads back to the same
+// double.
 #pragma once
 
 #include <string>
@@ -70,10 +94,12 @@ namespace flctune::core {
 // file), and, with line 0, for an engine that fails Engine::Validate().
 Engine ReadFis(const std::string& text, const std::string& source_name);
 
-// Prints `engine` as .fis text that ReadFis reads back to the same engine.
-// Throws std::invalid_argument naming the block and rule when a rule cannot be
-// written in FIS (mixed and/or or parentheses, output variables or a variable
-// used twice in an antecedent, a hedge combination without a code).
+// Prints `engine` as .fis text that MATLAB and Octave read and ReadFis reads
+// back to the same engine. Throws std::invalid_argument naming the variable
+// and term for a term MATLAB has no function for, the engine type when it is
+// hybrid or Tsukamoto, and the block and rule when a rule cannot be written
+// in FIS (mixed and/or or parentheses, output variables or a variable used
+// twice in an antecedent, a hedge combination without a code).
 std::string WriteFis(const Engine& engine);
 
 }  // namespace flctune::core
