@@ -404,6 +404,20 @@ class FclReader {
     v.terms.push_back(std::move(t));
   }
 
+  // '//flctune term: Triangle 0 1 2' before a TERM: the term as it was
+  // before the IEC writer turned it into a point list or singleton.
+  template <typename V>
+  void ApplyTermAnnotation(V& v, const Statement*& pending) const {
+    if (!pending) return;
+    const Statement& a = *pending;
+    pending = nullptr;
+    try {
+      v.terms.back() = ParseTermText(v.terms.back().name, a.value, static_cast<int>(engine_.inputs.size()));
+    } catch (const std::invalid_argument& e) {
+      Fail(a.line, "term " + Quote(v.terms.back().name) + ": " + e.what());
+    }
+  }
+
   bool Bool(const Statement& a) const {
     if (a.value == "true") return true;
     if (a.value == "false") return false;
@@ -423,6 +437,7 @@ class FclReader {
     VariableInfo& info = input_info_[static_cast<std::size_t>(index)];
     if (info.has_block) Fail(open.line, "second FUZZIFY block for " + Quote(name));
     info.has_block = true;
+    const Statement* pending_term = nullptr;  // '//flctune term:' for the next TERM (the IEC dialect)
     for (std::size_t i = begin + 1; i < end; ++i) {
       const Statement& s = statements_[i];
       if (s.annotation) {
@@ -430,14 +445,19 @@ class FclReader {
           v.description = s.value;
         } else if (s.key == "lock-range") {
           v.lock_value_in_range = Bool(s);
+        } else if (s.key == "enabled") {
+          v.enabled = Bool(s);
+        } else if (s.key == "term") {
+          pending_term = &s;
         } else {
-          Fail(s.line, "unknown FUZZIFY annotation " + Quote(s.key) + " (description, lock-range)");
+          Fail(s.line, "unknown FUZZIFY annotation " + Quote(s.key) + " (description, lock-range, enabled, term)");
         }
         continue;
       }
       const std::string head = Upper(SplitWords(s.text)[0]);
       if (head == "TERM") {
         AddTerm(v, s);
+        ApplyTermAnnotation(v, pending_term);
       } else if (head == "RANGE") {
         auto r = Range(s);
         v.minimum = r.first;
@@ -466,6 +486,7 @@ class FclReader {
     if (info.has_block) Fail(open.line, "second DEFUZZIFY block for " + Quote(name));
     info.has_block = true;
     std::optional<Statement> defuzzifier_annotation;
+    const Statement* pending_term = nullptr;
     for (std::size_t i = begin + 1; i < end; ++i) {
       const Statement& s = statements_[i];
       if (s.annotation) {
@@ -473,14 +494,24 @@ class FclReader {
           v.description = s.value;
         } else if (s.key == "defuzzifier") {
           defuzzifier_annotation = s;
+        } else if (s.key == "enabled") {
+          v.enabled = Bool(s);
+        } else if (s.key == "lock-range") {
+          v.lock_value_in_range = Bool(s);
+        } else if (s.key == "lock-previous") {
+          v.lock_previous_value = Bool(s);
+        } else if (s.key == "term") {
+          pending_term = &s;
         } else {
-          Fail(s.line, "unknown DEFUZZIFY annotation " + Quote(s.key) + " (description, defuzzifier)");
+          Fail(s.line, "unknown DEFUZZIFY annotation " + Quote(s.key) +
+                           " (description, defuzzifier, enabled, lock-range, lock-previous, term)");
         }
         continue;
       }
       const std::string head = Upper(SplitWords(s.text)[0]);
       if (head == "TERM") {
         AddTerm(v, s);
+        ApplyTermAnnotation(v, pending_term);
       } else if (head == "RANGE") {
         auto r = Range(s);
         v.minimum = r.first;
@@ -503,6 +534,10 @@ class FclReader {
         info.has_aggregation = true;
       } else if (head == "DEFAULT") {
         std::string value = Value(s, true);
+        if (IEquals(Trim(value), "NC")) {  // the standard's "no change": keep the previous value
+          v.lock_previous_value = true;
+          continue;
+        }
         std::size_t bar = value.find('|');
         if (bar != std::string::npos) {
           std::string flag = Trim(value.substr(bar + 1));
@@ -578,8 +613,11 @@ class FclReader {
             block.activation = ParseActivation(s.value);
           } else if (s.key == "rule-enabled") {
             next_disabled = !Bool(s);
+          } else if (s.key == "enabled") {
+            block.enabled = Bool(s);
           } else {
-            Fail(s.line, "unknown RULEBLOCK annotation " + Quote(s.key) + " (description, activation, rule-enabled)");
+            Fail(s.line, "unknown RULEBLOCK annotation " + Quote(s.key) +
+                             " (description, activation, rule-enabled, enabled)");
           }
         } catch (const std::invalid_argument& e) {
           Fail(s.line, e.what());
@@ -728,9 +766,6 @@ std::string TermText(const Term& t) {
   return out;
 }
 
-void WriteTerms(std::ostringstream& fcl, const std::vector<Term>& terms) {
-  for (const Term& t : terms) fcl << "  TERM " << t.name << " := " << TermText(t) << ";\n";
-}
 
 }  // namespace
 
@@ -738,9 +773,78 @@ Engine ReadFcl(const std::string& text, const std::string& source_name) {
   return FclReader(text, source_name).Read();
 }
 
-std::string WriteFcl(const Engine& engine) {
+namespace {
+
+// The IEC 61131-7 form of a term: a point list for the piecewise-linear
+// kinds (degrees outside the first and last point are those points', as the
+// standard defines, so a Ramp is exact), a singleton for a Constant;
+// nullopt for the kinds the standard has no form for.
+std::optional<std::string> IecTermText(const Term& t) {
+  const std::vector<double>& p = t.parameters;
+  const double h = t.height;
+  auto points = [&](const std::vector<std::pair<double, double>>& xy) {
+    std::string out;
+    for (std::size_t i = 0; i < xy.size(); ++i) {
+      out += (i ? " " : "") + std::string("(") + FormatNumber(xy[i].first) + ", " + FormatNumber(xy[i].second * h) + ")";
+    }
+    return out;
+  };
+  switch (t.kind) {
+    case TermKind::kTriangle: return points({{p[0], 0}, {p[1], 1}, {p[2], 0}});
+    case TermKind::kTrapezoid: return points({{p[0], 0}, {p[1], 1}, {p[2], 1}, {p[3], 0}});
+    case TermKind::kRamp:
+      if (p[0] == p[1]) return std::nullopt;
+      return p[0] < p[1] ? points({{p[0], 0}, {p[1], 1}}) : points({{p[1], 1}, {p[0], 0}});
+    case TermKind::kDiscrete: {
+      std::vector<std::pair<double, double>> xy;
+      for (std::size_t i = 0; i + 1 < p.size(); i += 2) xy.push_back({p[i], p[i + 1]});
+      return points(xy);
+    }
+    case TermKind::kConstant: return FormatNumber(p[0]);
+    default: return std::nullopt;
+  }
+}
+
+}  // namespace
+
+std::string WriteFcl(const Engine& engine) { return WriteFcl(engine, FclDialect::kFuzzylite); }
+
+std::string WriteFcl(const Engine& engine, FclDialect dialect) {
+  const bool iec = dialect == FclDialect::kIec;
   std::ostringstream fcl;
-  fcl << "// Written by flctune in fuzzylite's FCL dialect. '//flctune' lines keep what FCL cannot express.\n\n";
+  if (iec) {
+    fcl << "(* Written by flctune in IEC 61131-7 FCL: point lists and singletons. '//flctune' comments keep what\n"
+           "   the standard cannot express (the original terms, resolutions, locks); other readers skip them. *)\n\n";
+  } else {
+    fcl << "// Written by flctune in fuzzylite's FCL dialect. '//flctune' lines keep what FCL cannot express.\n\n";
+  }
+  auto terms = [&](const std::string& variable, const std::vector<Term>& ts) {
+    for (const Term& t : ts) {
+      if (!iec) {
+        fcl << "  TERM " << t.name << " := " << TermText(t) << ";\n";
+        continue;
+      }
+      const std::optional<std::string> text = IecTermText(t);
+      if (!text) {
+        throw std::invalid_argument("variable '" + variable + "' term '" + t.name + "': " + TermKindName(t.kind) +
+                                    " has no IEC 61131-7 form (point lists and singletons only; use the fuzzylite dialect)");
+      }
+      if (t.kind != TermKind::kDiscrete && t.kind != TermKind::kConstant) {
+        fcl << "  " << kAnnotation << " term: " << TermText(t) << "\n";
+      } else if (t.kind == TermKind::kConstant && t.height != 1.0) {
+        fcl << "  " << kAnnotation << " term: " << TermText(t) << "\n";
+      }
+      fcl << "  TERM " << t.name << " := " << *text << ";\n";
+    }
+  };
+  auto enabled = [&](bool on) {
+    if (on) return;
+    if (iec) {
+      fcl << "  " << kAnnotation << " enabled: false\n";
+    } else {
+      fcl << "  ENABLED : FALSE;\n";
+    }
+  };
   fcl << "FUNCTION_BLOCK " << engine.name << "\n";
   if (!engine.description.empty()) fcl << kAnnotation << " description: " << OneLine(engine.description) << "\n";
   fcl << "\nVAR_INPUT\n";
@@ -751,18 +855,18 @@ std::string WriteFcl(const Engine& engine) {
   for (const InputVariable& v : engine.inputs) {
     fcl << "FUZZIFY " << v.name << "\n";
     if (!v.description.empty()) fcl << "  " << kAnnotation << " description: " << OneLine(v.description) << "\n";
-    if (!v.enabled) fcl << "  ENABLED : FALSE;\n";
+    enabled(v.enabled);
     if (v.lock_value_in_range) fcl << "  " << kAnnotation << " lock-range: true\n";
     fcl << "  RANGE := (" << FormatNumber(v.minimum) << " .. " << FormatNumber(v.maximum) << ");\n";
-    WriteTerms(fcl, v.terms);
+    terms(v.name, v.terms);
     fcl << "END_FUZZIFY\n\n";
   }
   for (const OutputVariable& v : engine.outputs) {
     fcl << "DEFUZZIFY " << v.name << "\n";
     if (!v.description.empty()) fcl << "  " << kAnnotation << " description: " << OneLine(v.description) << "\n";
-    if (!v.enabled) fcl << "  ENABLED : FALSE;\n";
+    enabled(v.enabled);
     fcl << "  RANGE := (" << FormatNumber(v.minimum) << " .. " << FormatNumber(v.maximum) << ");\n";
-    WriteTerms(fcl, v.terms);
+    terms(v.name, v.terms);
     const Defuzzifier& d = v.defuzzifier;
     fcl << "  METHOD : " << NameOf(kDefuzzifiers, static_cast<int>(d.kind)) << ";\n";
     const bool plain = (IsIntegral(d.kind) && d.resolution == Defuzzifier{}.resolution) ||
@@ -770,17 +874,28 @@ std::string WriteFcl(const Engine& engine) {
     if (!plain) fcl << "  " << kAnnotation << " defuzzifier: " << FormatDefuzzifier(d) << "\n";
     // fuzzylite's importer has no short name for UnboundedSum; its class name reads everywhere.
     std::string accu = !v.aggregation                              ? std::string("NONE")
-                       : *v.aggregation == SNorm::kUnboundedSum ? std::string("UnboundedSum")
+                       : *v.aggregation == SNorm::kUnboundedSum ? std::string(iec ? "SUM" : "UnboundedSum")
                                                                   : NameOf(kSNorms, static_cast<int>(*v.aggregation));
     fcl << "  ACCU : " << accu << ";\n";
-    fcl << "  DEFAULT := " << FormatNumber(v.default_value) << (v.lock_previous_value ? " | NC" : "") << ";\n";
-    if (v.lock_value_in_range) fcl << "  LOCK : RANGE;\n";
+    if (!iec) {
+      fcl << "  DEFAULT := " << FormatNumber(v.default_value) << (v.lock_previous_value ? " | NC" : "") << ";\n";
+      if (v.lock_value_in_range) fcl << "  LOCK : RANGE;\n";
+    } else {
+      // The standard: DEFAULT := value | NC (keep the previous value); no NaN, no locks.
+      if (!std::isnan(v.default_value)) {
+        fcl << "  DEFAULT := " << FormatNumber(v.default_value) << ";\n";
+        if (v.lock_previous_value) fcl << "  " << kAnnotation << " lock-previous: true\n";
+      } else if (v.lock_previous_value) {
+        fcl << "  DEFAULT := NC;\n";
+      }
+      if (v.lock_value_in_range) fcl << "  " << kAnnotation << " lock-range: true\n";
+    }
     fcl << "END_DEFUZZIFY\n\n";
   }
   for (const RuleBlock& b : engine.rule_blocks) {
     fcl << "RULEBLOCK " << b.name << "\n";
     if (!b.description.empty()) fcl << "  " << kAnnotation << " description: " << OneLine(b.description) << "\n";
-    if (!b.enabled) fcl << "  ENABLED : FALSE;\n";
+    enabled(b.enabled);
     // When only one of AND/OR is set, the other is written as NONE: a reader
     // following jFuzzyLogic would otherwise infer the De Morgan dual.
     if (b.conjunction || b.disjunction) {
@@ -793,7 +908,7 @@ std::string WriteFcl(const Engine& engine) {
     }
     for (std::size_t r = 0; r < b.rules.size(); ++r) {
       if (!b.rules[r].enabled) fcl << "  " << kAnnotation << " rule-enabled: false\n";
-      fcl << "  RULE " << r + 1 << " : " << FormatRuleText(b.rules[r], engine) << ";\n";
+      fcl << "  RULE " << r + 1 << " : " << FormatRuleText(b.rules[r], engine, iec) << ";\n";
     }
     fcl << "END_RULEBLOCK\n\n";
   }

@@ -1,11 +1,21 @@
 // FCL: jFuzzyLogic's dialect (IEC keywords, trian/trape/..., ACCU in the
 // RULEBLOCK, RANGE optional, (* *) comments) and fuzzylite's (class names);
-// the writer's fuzzylite dialect and its annotations.
+// the writer's fuzzylite dialect and its annotations; the IEC 61131-7
+// dialect (point lists, singletons) read back to the same engine, and a
+// hand-written example in the standard's own style.
 #include <gtest/gtest.h>
+
+#include <cstdio>
+
+#include <sstream>
+
+#include <filesystem>
 
 #include "core/format_testing.hpp"
 #include "flctune/core/error.hpp"
 #include "flctune/core/fcl.hpp"
+#include "flctune/core/fll.hpp"
+#include "flctune/base/random.hpp"
 
 namespace flctune::core {
 namespace {
@@ -179,6 +189,180 @@ TEST(Fcl, ErrorsNameTheLine) {
     EXPECT_NE(std::string(ex.what()).find("expected an output variable, found input 'food'"), std::string::npos)
         << ex.what();
   }
+}
+
+// Inputs over each range and a margin beyond it (point lists extend their end degrees).
+std::vector<std::vector<double>> Grid(const Engine& e, int n) {
+  Stream stream(StreamKey{61131, Purpose::kGeneric, 7, 0, 0});
+  std::vector<std::vector<double>> rows;
+  for (int r = 0; r < n; ++r) {
+    std::vector<double> row;
+    for (const InputVariable& v : e.inputs) {
+      const double margin = 0.2 * (v.maximum - v.minimum);
+      row.push_back(stream.Uniform(v.minimum - margin, v.maximum + margin));
+    }
+    rows.push_back(row);
+  }
+  return rows;
+}
+
+TEST(FclIec, ExportReadsBackToTheSameEngine) {
+  std::vector<std::pair<std::string, std::filesystem::path>> sources = {
+      {"paper_handmade", std::filesystem::path(FLCTUNE_SOURCE_DIR) / "configs/controllers/paper_handmade.fll"}};
+  for (const std::string& base : testing::ExampleBases(".fll")) {
+    sources.push_back({base, testing::ExamplesDir() / (base + ".fll")});
+  }
+  int written = 0, refused = 0;
+  for (const auto& [label, path] : sources) {
+    SCOPED_TRACE(label);
+    Engine e;
+    try {
+      e = ReadFll(testing::ReadText(path), path.string());
+    } catch (const ParseError&) {
+      continue;  // Function terms
+    }
+    std::string iec;
+    try {
+      iec = WriteFcl(e, FclDialect::kIec);
+    } catch (const std::invalid_argument& ex) {
+      EXPECT_NE(std::string(ex.what()).find("has no IEC 61131-7 form"), std::string::npos) << ex.what();
+      ++refused;
+      continue;
+    }
+    ++written;
+    // The standard's vocabulary only: no FLL class name outside the //flctune comments.
+    std::istringstream lines(iec);
+    for (std::string line; std::getline(lines, line);) {
+      if (line.find("//flctune") != std::string::npos) continue;
+      std::string spaced = line;
+      for (char& c : spaced) c = (c == ';' || c == ':' || c == '(' || c == ')' || c == ',') ? ' ' : c;
+      std::istringstream words(spaced);
+      for (std::string w; words >> w;) {
+        for (const char* fll : {"Triangle", "Trapezoid", "Ramp", "Constant", "ENABLED", "LOCK", "nan"}) {
+          EXPECT_NE(w, fll) << line;
+        }
+      }
+    }
+    const Engine back = ReadFcl(iec, label + ".fcl");
+    const auto diff = testing::DiffEngines(e, back);
+    EXPECT_TRUE(diff.empty()) << testing::Join(diff) << "\n" << iec;
+    EXPECT_EQ(WriteFcl(back, FclDialect::kIec), iec) << "writing is not a fixed point";
+    const auto inputs = Grid(e, 200);
+    EXPECT_EQ(testing::MaxDifference(testing::EvaluateRows(back, inputs), testing::EvaluateRows(e, inputs)), 0.0);
+    // Without our annotations (what another IEC tool sees) the point lists
+    // evaluate like the original terms.
+    std::string plain;
+    std::istringstream again(iec);
+    for (std::string line; std::getline(again, line);) {
+      if (line.find("//flctune term:") == std::string::npos) plain += line + "\n";
+    }
+    const Engine points = ReadFcl(plain, label + ".plain.fcl");
+    EXPECT_LE(testing::MaxDifference(testing::EvaluateRows(points, inputs), testing::EvaluateRows(e, inputs)), 1e-9);
+  }
+  EXPECT_GE(written, 5);
+  EXPECT_GE(refused, 1);
+  std::printf("  IEC export: %d engines written and read back, %d refused\n", written, refused);
+}
+
+// The standard's own style (IEC 61131-7 section 5): (* *) comments, point
+// lists, singletons with COGS, ACCU, DEFAULT, upper-case keywords.
+const char* kIecExample = R"((* IEC 61131-7 style: a two-input speed controller *)
+FUNCTION_BLOCK speed_control
+
+VAR_INPUT
+    distance : REAL; (* m *)
+    heading : REAL;  (* rad *)
+END_VAR
+
+VAR_OUTPUT
+    speed : REAL;    (* m/s *)
+END_VAR
+
+FUZZIFY distance
+    TERM near := (0.5, 1) (1.5, 0);
+    TERM medium := (0.5, 0) (1.5, 1) (2.5, 0);
+    TERM far := (1.5, 0) (2.5, 1);
+END_FUZZIFY
+
+FUZZIFY heading
+    TERM aligned := (-0.5, 0) (0, 1) (0.5, 0);
+    TERM off := (-1, 1) (-0.5, 0) (0.5, 0) (1, 1);
+END_FUZZIFY
+
+DEFUZZIFY speed
+    TERM stop := 0;
+    TERM slow := 0.2;
+    TERM fast := 0.6;
+    ACCU : MAX;
+    METHOD : COGS;
+    DEFAULT := 0;
+END_DEFUZZIFY
+
+RULEBLOCK No1
+    AND : MIN;
+    ACT : MIN;
+    RULE 1 : IF distance IS near THEN speed IS stop;
+    RULE 2 : IF distance IS medium AND heading IS aligned THEN speed IS slow;
+    RULE 3 : IF distance IS far AND heading IS aligned THEN speed IS fast;
+    RULE 4 : IF heading IS off THEN speed IS slow;
+END_RULEBLOCK
+
+END_FUNCTION_BLOCK
+)";
+
+// The same controller in FLL, with the kinds the point lists stand for.
+const char* kIecExampleFll = R"(Engine: speed_control
+InputVariable: distance
+  range: 0 3
+  term: near Ramp 1.5 0.5
+  term: medium Triangle 0.5 1.5 2.5
+  term: far Ramp 1.5 2.5
+InputVariable: heading
+  range: -1 1
+  term: aligned Triangle -0.5 0 0.5
+  term: off Discrete -1 1 -0.5 0 0.5 0 1 1
+OutputVariable: speed
+  range: 0 1
+  aggregation: Maximum
+  defuzzifier: WeightedAverage
+  default: 0
+  term: stop Constant 0
+  term: slow Constant 0.2
+  term: fast Constant 0.6
+RuleBlock: No1
+  conjunction: Minimum
+  implication: Minimum
+  rule: if distance is near then speed is stop
+  rule: if distance is medium and heading is aligned then speed is slow
+  rule: if distance is far and heading is aligned then speed is fast
+  rule: if heading is off then speed is slow
+)";
+
+TEST(FclIec, HandWrittenStandardExampleReadsCorrectly) {
+  const Engine e = ReadFcl(kIecExample, "speed_control.fcl");
+  ASSERT_EQ(e.inputs.size(), 2u);
+  ASSERT_EQ(e.outputs.size(), 1u);
+  EXPECT_EQ(e.inputs[0].terms[0].kind, TermKind::kDiscrete);
+  EXPECT_EQ(e.outputs[0].terms[2].kind, TermKind::kConstant);
+  EXPECT_EQ(e.outputs[0].defuzzifier.kind, DefuzzifierKind::kWeightedAverage);
+  EXPECT_EQ(e.outputs[0].default_value, 0.0);
+  ASSERT_EQ(e.rule_blocks.size(), 1u);
+  EXPECT_EQ(e.rule_blocks[0].rules.size(), 4u);
+  const Engine reference = ReadFll(kIecExampleFll, "speed_control.fll");
+  // Over the ranges and beyond them (the standard extends the end degrees).
+  std::vector<std::vector<double>> inputs;
+  for (double d = -0.5; d <= 3.5; d += 0.05) {
+    for (double h = -1.5; h <= 1.5; h += 0.05) inputs.push_back({d, h});
+  }
+  const auto ours = testing::EvaluateRows(e, inputs);
+  EXPECT_LE(testing::MaxDifference(ours, testing::EvaluateRows(reference, inputs)), 1e-12);
+  // By hand: distance 1.0 is near 0.5 and medium 0.5; heading 0 is aligned 1, off 0:
+  // (0.5 * 0 + 0.5 * 0.2) / (0.5 + 0.5) = 0.1.
+  EXPECT_NEAR(testing::EvaluateRows(e, {{1.0, 0.0}})[0][0], 0.1, 1e-15);
+  // DEFAULT := NC is the standard's "keep the previous value".
+  std::string nc = kIecExample;
+  nc.replace(nc.find("DEFAULT := 0;"), 13, "DEFAULT := NC;");
+  EXPECT_TRUE(ReadFcl(nc, "nc.fcl").outputs[0].lock_previous_value);
 }
 
 }  // namespace

@@ -1,5 +1,5 @@
-// IEC 61131-7 Fuzzy Control Language (FCL): read jFuzzyLogic's and
-// fuzzylite's dialects, write fuzzylite's.
+// IEC 61131-7 Fuzzy Control Language (FCL): read jFuzzyLogic's, fuzzylite's
+// and the standard's own form; write fuzzylite's dialect or the standard's.
 //
 //   FUNCTION_BLOCK tipper
 //   VAR_INPUT  service : REAL; END_VAR          (VAR_OUTPUT likewise)
@@ -19,6 +19,7 @@
 //     ACCU : MAX;         aggregation (jFuzzyLogic may put ACCU in the RULEBLOCK:
 //                         then it applies to the outputs that block concludes)
 //     DEFAULT := 0 | NC;  value when no rule fires; NC = keep the previous value
+//                         (the standard: DEFAULT := 0; or DEFAULT := NC;)
 //     LOCK : RANGE;       fuzzylite: PREVIOUS and/or RANGE
 //   END_DEFUZZIFY
 //   RULEBLOCK first
@@ -45,6 +46,19 @@
 // (resolution, weighted type, activation, input lock-range, descriptions,
 // disabled rules) is written as `//flctune <key>: <value>` comments, as in
 // fis.hpp; the reader applies them, other readers skip them.
+//
+// Writing, FclDialect::kIec (`flctune export --format fcl --dialect iec`):
+// the standard's own form, which jFuzzyLogic and other IEC tools read:
+// Triangle, Trapezoid, Ramp and Discrete terms as point lists "(x, mu)
+// ...", whose first and last degrees extend beyond them as the standard
+// defines (so a Ramp is exact), Constant terms as singletons "TERM x :=
+// 0.3;" (with METHOD : COGS for a weighted average), ACCU / AND / OR / ACT
+// with the standard's names, DEFAULT := value or NC, upper-case rule
+// keywords. The original term (Triangle 0 1 2...) is kept in a preceding
+// `//flctune term:` comment, so ReadFcl gives back the same engine; ENABLED,
+// LOCK and NaN defaults, which the standard lacks, become annotations too.
+// Terms with no IEC form (Gaussian, Bell, sigmoids, S/Z/Pi shapes, Cosine,
+// Spike, Concave, Binary, Rectangle, Linear, a step Ramp) are refused.
 #pragma once
 
 #include <string>
@@ -61,8 +75,13 @@ namespace flctune::core {
 // an engine that fails Engine::Validate().
 Engine ReadFcl(const std::string& text, const std::string& source_name);
 
+enum class FclDialect { kFuzzylite, kIec };
+
 // Prints `engine` in fuzzylite's FCL dialect; ReadFcl reads it back to the
 // same engine. Does not throw.
 std::string WriteFcl(const Engine& engine);
+// The same in the chosen dialect. kIec throws std::invalid_argument naming
+// the variable and term for a term with no IEC form.
+std::string WriteFcl(const Engine& engine, FclDialect dialect);
 
 }  // namespace flctune::core
