@@ -1,7 +1,8 @@
 // `flctune compare CONTROLLER... --scenarios SET [--md FILE] [--json FILE]
 // [--threads N] [--seed N] [--robot FILE]`: run every controller on the same
 // episodes (same scenarios, same noise) and compare them with paired
-// statistics (apps/compare.hpp). The markdown table goes to stdout.
+// statistics (apps/compare.hpp). The markdown table goes to stdout, unless
+// `--json -` puts the JSON there instead.
 #include <cstdio>
 #include <filesystem>
 #include <iostream>
@@ -12,9 +13,9 @@
 #include <vector>
 
 #include "commands.hpp"
+#include "output.hpp"
 #include "flctune/apps/compare.hpp"
 #include "flctune/core/formats.hpp"
-#include "flctune/base/atomic_file.hpp"
 #include "flctune/sim/robot_config.hpp"
 #include "flctune/sim/scenario_set.hpp"
 
@@ -29,6 +30,7 @@ struct CompareArgs {
   std::uint64_t seed = 1;
   bool no_noise = false;
   double alpha = 0.01;
+  ProgressArgs progress;
 };
 
 void RunCompare(const CompareArgs& a) {
@@ -43,6 +45,8 @@ void RunCompare(const CompareArgs& a) {
   o.seed = a.seed;
   o.sensor_noise = !a.no_noise;
   o.alpha = a.alpha;
+  if (a.md == "-" && a.json == "-") throw CLI::ValidationError("--md - and --json -: only one of them can go to stdout");
+  o.progress = EpisodeProgress(a.progress, "compare");
   std::vector<apps::CompareEntry> entries;
   std::set<std::string> labels;
   for (const std::string& path : a.controllers) {
@@ -58,9 +62,11 @@ void RunCompare(const CompareArgs& a) {
   if (scenarios.empty()) throw std::runtime_error(a.scenarios + ": empty scenario set");
   const apps::Comparison c = apps::Compare(entries, scenarios, a.scenarios, o);
   const std::string md = apps::ComparisonMarkdown(c);
-  std::printf("%s", md.c_str());
-  if (!a.md.empty()) WriteFileAtomic(a.md, md);
-  if (!a.json.empty()) WriteFileAtomic(a.json, apps::ComparisonJson(c).dump(1) + "\n");
+  // The table goes to stdout (so --md - only says so again) unless --json -
+  // puts the JSON there.
+  if (a.json != "-") WriteOutput("-", md);
+  if (!a.md.empty() && a.md != "-") WriteOutput(a.md, md);
+  if (!a.json.empty()) WriteOutput(a.json, apps::ComparisonJson(c).dump(1) + "\n");
 }
 
 }  // namespace
@@ -73,12 +79,14 @@ void AddCompareCommand(CLI::App& app) {
   cmd->add_option("--scenarios", args->scenarios, "Scenario SET (e.g. room:count=100,seed=900) or scenario TOML")
       ->required();
   cmd->add_option("--md", args->md, "Also write the markdown report to FILE");
-  cmd->add_option("--json", args->json, "Write the full comparison (per-episode results) as JSON to FILE");
+  cmd->add_option("--json", args->json,
+                  "Write the full comparison (per-episode results) as JSON to FILE; - = stdout instead of the table");
   cmd->add_option("--threads", args->threads, "OpenMP threads (0 = OpenMP default)")->check(CLI::NonNegativeNumber);
   cmd->add_option("--seed", args->seed, "Sensor-noise and bootstrap seed (default 1)");
   cmd->add_option("--robot", args->robot, "Robot configuration TOML (configs/robots); default TurtleBot2 + Xtion near mode");
   cmd->add_option("--alpha", args->alpha, "Significance level of the verdicts (default 0.01)");
   cmd->add_flag("--no-noise", args->no_noise, "Noiseless sensor readings");
+  AddProgressOptions(cmd, &args->progress);
   cmd->callback([args] { RunCompare(*args); });
 }
 

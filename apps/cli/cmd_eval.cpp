@@ -3,8 +3,8 @@
 // results identical for any thread count) and prints a table of aggregates
 // (sim/metrics.hpp: rates over all episodes; mean time and path ratio over
 // successful ones; BARN score over all). --json writes the aggregates and
-// every episode. A progress line goes to stderr on a terminal only.
-#include <unistd.h>
+// every episode (`-`: stdout, instead of the table). Progress on stderr:
+// --progress=auto|plain|none, --quiet (output.hpp).
 
 #include <cmath>
 #include <cstdio>
@@ -13,7 +13,7 @@
 #include <nlohmann/json.hpp>
 
 #include "commands.hpp"
-#include "flctune/base/atomic_file.hpp"
+#include "output.hpp"
 #include "flctune/sim/fuzzy_controller.hpp"
 #include "sim_cli.hpp"
 
@@ -24,7 +24,7 @@ struct EvalArgs {
   SimArgs sim;
   std::string json;
   int threads = 0;
-  bool quiet = false;
+  ProgressArgs progress;
 };
 
 nlohmann::json Number(double v) { return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(nullptr); }
@@ -36,30 +36,25 @@ void RunEval(const EvalArgs& a) {
   b.noise_seed = a.sim.seed;
   b.sensor_noise = !a.sim.no_noise;
   b.world = s.config.world;
-  const bool tty = ::isatty(STDERR_FILENO) != 0 && !a.quiet;
-  if (tty) {
-    b.progress = [](std::size_t done, std::size_t total) {
-      std::fprintf(stderr, "\r  episodes %zu / %zu", done, total);
-      if (done == total) std::fprintf(stderr, "\r\033[K");
-      std::fflush(stderr);
-    };
-  }
+  b.progress = EpisodeProgress(a.progress, "eval");
   const auto results =
       sim::RunBatch({sim::MakeFuzzyControllerFactory(s.controller)}, s.scenarios, s.config.robot, s.config.sensor, b);
   const sim::Aggregate g = sim::Summarize(results);
 
-  std::printf("controller  %s\nscenarios   %s (%zu)\nrobot       %s\n", a.sim.controller.c_str(), a.sim.scenarios.c_str(),
-              s.scenarios.size(), s.config.name.c_str());
-  std::printf("%-18s %10s\n", "metric", "value");
-  std::printf("%-18s %10zu\n", "episodes", g.episodes);
-  std::printf("%-18s %10.3f\n", "success_rate", g.success_rate);
-  std::printf("%-18s %10.3f\n", "collision_rate", g.collision_rate);
-  std::printf("%-18s %10.3f\n", "timeout_rate", g.timeout_rate);
-  std::printf("%-18s %10.2f\n", "mean_time_s", g.mean_time_s);
-  std::printf("%-18s %10.3f\n", "mean_path_ratio", g.mean_path_ratio);
-  std::printf("%-18s %10.3f\n", "mean_barn_score", g.mean_barn_score);
-  std::printf("%-18s %10.3f\n", "mean_min_clear_m", g.mean_min_clearance_m);
-  std::printf("%-18s %10.3f\n", "mean_abs_dw_dt", g.mean_abs_dw_dt_radps2);
+  if (a.json != "-") {  // --json -: the JSON alone on stdout
+    std::printf("controller  %s\nscenarios   %s (%zu)\nrobot       %s\n", a.sim.controller.c_str(), a.sim.scenarios.c_str(),
+                s.scenarios.size(), s.config.name.c_str());
+    std::printf("%-18s %10s\n", "metric", "value");
+    std::printf("%-18s %10zu\n", "episodes", g.episodes);
+    std::printf("%-18s %10.3f\n", "success_rate", g.success_rate);
+    std::printf("%-18s %10.3f\n", "collision_rate", g.collision_rate);
+    std::printf("%-18s %10.3f\n", "timeout_rate", g.timeout_rate);
+    std::printf("%-18s %10.2f\n", "mean_time_s", g.mean_time_s);
+    std::printf("%-18s %10.3f\n", "mean_path_ratio", g.mean_path_ratio);
+    std::printf("%-18s %10.3f\n", "mean_barn_score", g.mean_barn_score);
+    std::printf("%-18s %10.3f\n", "mean_min_clear_m", g.mean_min_clearance_m);
+    std::printf("%-18s %10.3f\n", "mean_abs_dw_dt", g.mean_abs_dw_dt_radps2);
+  }
 
   if (!a.json.empty()) {
     nlohmann::json j;
@@ -93,7 +88,7 @@ void RunEval(const EvalArgs& a) {
                      {"final_goal_distance_m", Number(r.final_goal_distance_m)}});
     }
     j["episodes"] = eps;
-    WriteFileAtomic(a.json, j.dump(2) + "\n");
+    WriteOutput(a.json, j.dump(2) + "\n");
   }
 }
 
@@ -103,10 +98,11 @@ void AddEvalCommand(CLI::App& app) {
   auto args = std::make_shared<EvalArgs>();
   CLI::App* cmd = app.add_subcommand("eval", "Run a controller on a scenario set and print success, collision, timeout, time, path ratio and BARN score.");
   AddSimOptions(cmd, &args->sim);
-  cmd->add_option("--json", args->json, "write aggregates and every episode to FILE (atomically)");
+  cmd->add_option("--json", args->json,
+                  "write aggregates and every episode to FILE (atomically); - = stdout instead of the table");
   cmd->add_option("--threads", args->threads, "OpenMP threads (0: OpenMP default); results do not depend on it")
       ->check(CLI::Range(0, 1024));
-  cmd->add_flag("--quiet", args->quiet, "no progress line");
+  AddProgressOptions(cmd, &args->progress);
   cmd->callback([args] { RunEval(*args); });
 }
 

@@ -12,7 +12,7 @@
 #include <vector>
 
 #include "commands.hpp"
-#include "flctune/base/atomic_file.hpp"
+#include "output.hpp"
 #include "flctune/core/error.hpp"
 #include "flctune/core/evaluate.hpp"
 #include "flctune/core/fld.hpp"
@@ -55,12 +55,7 @@ void RunInfer(const InferArgs& a) {
     out_row.insert(out_row.end(), outputs.begin(), outputs.end());
     result.rows.push_back(std::move(out_row));
   }
-  const std::string text = core::WriteFld(result);
-  if (a.output.empty()) {
-    std::cout << text << std::flush;
-  } else {
-    WriteFileAtomic(a.output, text);
-  }
+  WriteOutput(a.output.empty() ? "-" : a.output, core::WriteFld(result));
 }
 
 }  // namespace
@@ -75,7 +70,7 @@ void AddInferCommand(CLI::App& app) {
   sub->add_option("ruleset", args->ruleset, "Rule set: .fll, .fis, .fcl or .json (chosen by extension)")->required();
   sub->add_option("--data,-d", args->data, "FLD dataset: a header of variable names, then rows of numbers")
       ->required();
-  sub->add_option("-o,--output", args->output, "Write the FLD here (atomically) instead of to stdout");
+  sub->add_option("-o,--output", args->output, "Write the FLD here (atomically); - or nothing: stdout");
   sub->callback([args] { RunInfer(*args); });
 }
 

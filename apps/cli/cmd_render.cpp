@@ -5,7 +5,7 @@
 #include <memory>
 
 #include "commands.hpp"
-#include "flctune/base/atomic_file.hpp"
+#include "output.hpp"
 #include "flctune/sim/svg.hpp"
 #include "sim_cli.hpp"
 
@@ -31,8 +31,8 @@ void RunRender(const RenderArgs& a) {
   char title[256];
   std::snprintf(title, sizeof title, "%s: %s after %.1f s", sc.name.c_str(), sim::ToString(r.outcome), r.time_s);
   o.title = title;
-  WriteFileAtomic(a.out, sim::RenderSvg(sc, trace, s.config.robot, s.config.sensor, o));
-  std::printf("%s -> %s (%s, %.1f s, path %.2f m)\n", sc.name.c_str(), a.out.c_str(), sim::ToString(r.outcome), r.time_s,
+  WriteOutput(a.out, sim::RenderSvg(sc, trace, s.config.robot, s.config.sensor, o));
+  std::fprintf(SummaryStream(a.out), "%s -> %s (%s, %.1f s, path %.2f m)\n", sc.name.c_str(), a.out.c_str(), sim::ToString(r.outcome), r.time_s,
               r.path_length_m);
 }
 
@@ -43,7 +43,7 @@ void AddRenderCommand(CLI::App& app) {
   CLI::App* cmd = app.add_subcommand("render", "Draw one episode as SVG: obstacles, start, goal, trajectory coloured by fusion weight, sensor fans.");
   AddSimOptions(cmd, &args->sim);
   cmd->add_option("--index", args->index, "scenario index in the set (0-based)")->required();
-  cmd->add_option("-o,--output", args->out, "output FILE.svg")->required();
+  cmd->add_option("-o,--output", args->out, "output FILE.svg (- = stdout)")->required();
   cmd->add_option("--fans", args->fans, "sensor fans drawn along the trajectory")->check(CLI::Range(0, 100))->capture_default_str();
   cmd->add_option("--scale", args->scale, "pixels per metre")->check(CLI::Range(1.0, 1000.0))->capture_default_str();
   cmd->callback([args] { RunRender(*args); });

@@ -1,6 +1,7 @@
-// `flctune scenarios SET [--json] [--radius R] [--resolution M]`: list and
-// describe the scenarios of a set (sim/scenario_set.hpp): name, source,
-// obstacle count, moving count, start, goal, shortest path.
+// `flctune scenarios SET [--json FILE|-] [--radius R] [--resolution M]`: list
+// and describe the scenarios of a set (sim/scenario_set.hpp): name, source,
+// obstacle count, moving count, start, goal, shortest path. --json writes
+// the same as JSON (`-`: to stdout, instead of the table).
 #include <cstdio>
 #include <iostream>
 #include <memory>
@@ -8,6 +9,7 @@
 #include <string>
 
 #include "commands.hpp"
+#include "output.hpp"
 #include "flctune/sim/scenario_set.hpp"
 
 namespace flctune::cli {
@@ -15,7 +17,7 @@ namespace {
 
 struct ScenariosArgs {
   std::string set;
-  bool json = false;
+  std::string json;
   bool with_obstacles = false;
   double radius_m = 0.178;
   double resolution_m = 0.05;
@@ -60,7 +62,7 @@ void RunScenarios(const ScenariosArgs& a) {
   lo.robot_radius_m = a.radius_m;
   lo.resolution_m = a.resolution_m;
   const std::vector<sim::Scenario> set = sim::LoadScenarioSet(a.set, lo);
-  if (a.json) {
+  if (!a.json.empty()) {
     nlohmann::json out;
     out["set"] = a.set;
     out["robot_radius_m"] = a.radius_m;
@@ -84,8 +86,8 @@ void RunScenarios(const ScenariosArgs& a) {
       if (a.with_obstacles) list.back()["obstacle_list"] = ObstaclesJson(sc);
     }
     out["scenarios"] = list;
-    std::cout << out.dump(2) << "\n";
-    return;
+    WriteOutput(a.json, out.dump(2) + "\n");
+    if (a.json == "-") return;
   }
   std::printf("%zu scenario(s) in %s (robot radius %.3f m, grid %.3f m)\n", set.size(), a.set.c_str(), a.radius_m,
               a.resolution_m);
@@ -112,7 +114,7 @@ void AddScenariosCommand(CLI::App& app) {
       "corridor:..., dynamic:..., barn:PATH[,first=N,count=K], sdf:PATH,start_x=..,start_y=..,goal_x=..,goal_y=.., "
       "map:PATH.yaml,start_x=..,...");
   cmd->add_option("set", args->set, "scenario set: TOML file or shorthand")->required();
-  cmd->add_flag("--json", args->json, "print JSON instead of a table");
+  cmd->add_option("--json", args->json, "also write the list as JSON to FILE; - = stdout instead of the table");
   cmd->add_flag("--obstacles", args->with_obstacles, "with --json: also list every obstacle (same keys as [[scenario.obstacle]])");
   cmd->add_option("--radius", args->radius_m, "robot radius for the inflated grid, m")->capture_default_str();
   cmd->add_option("--resolution", args->resolution_m, "occupancy grid cell size, m")->capture_default_str();

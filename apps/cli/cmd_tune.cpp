@@ -11,12 +11,14 @@
 //
 // Everything is checked before anything is written (campaign_config.hpp);
 // a bad campaign exits 1 with "file:line: key: message". Ctrl-C (SIGINT) or
-// SIGTERM finishes the current generation, writes the checkpoint and exits 1
+// SIGTERM (what Slurm sends before it kills a job) finishes the current
+// generation, writes the checkpoint and exits 130 or 143 (output.hpp), so a
+// job script can tell "preempted, resume me" from a failure (1)
 // (under mpirun, Ctrl-C ends the whole job instead: mpirun follows the
 // forwarded SIGINT with SIGTERM and SIGKILL; the last completed generation's
 // checkpoint resumes it);
-// `--resume` continues to the same result. A progress line is drawn on a
-// terminal only (stderr is a TTY); nothing when piped.
+// `--resume` continues to the same result. Progress (--progress, --quiet):
+// a live line on a terminal, one line per generation otherwise.
 #include <unistd.h>
 
 #include <atomic>
@@ -29,6 +31,7 @@
 #include <vector>
 
 #include "commands.hpp"
+#include "output.hpp"
 #include "flctune/apps/campaign.hpp"
 #include "flctune/apps/campaign_config.hpp"
 #include "flctune/optimizers/communicator.hpp"
@@ -37,13 +40,16 @@ namespace flctune::cli {
 namespace {
 
 std::atomic<bool> g_stop{false};
+std::atomic<int> g_stop_signal{0};  // the first stop signal received
 
 // False on MPI ranks other than 0: one rank says it, all of them stop.
 bool g_announce_stop = true;
 
-extern "C" void OnStopSignal(int) {
+extern "C" void OnStopSignal(int signal) {
   // Async-signal-safe: an atomic store and write(2). A second signal kills
   // the process the default way.
+  int none = 0;
+  g_stop_signal.compare_exchange_strong(none, signal);
   g_stop.store(true);
   static const char kMessage[] = "\nflctune: stopping after this generation (checkpoint follows); press Ctrl-C again to abort\n";
   if (g_announce_stop) {
@@ -76,13 +82,24 @@ struct TuneArgs {
   bool islands = false;
   bool master_worker = false;
   std::vector<std::string> set;
+  ProgressArgs progress;
 };
+
+// 130 after SIGINT, 143 after SIGTERM.
+Interrupted StopCode() {
+  const int s = g_stop_signal.load();
+  return Interrupted{s != 0 ? s : SIGINT};
+}
 
 void PrintResult(const TuneArgs& a, const apps::TuneResult& r) {
   if (r.status == apps::TuneStatus::kInterrupted) {
-    throw std::runtime_error("interrupted after generation " + std::to_string(r.generations) + "; checkpoint written to " +
-                             r.run_dir + "/checkpoint.json; continue with: flctune tune " + a.campaign + " --out " +
-                             r.run_dir + " --resume" + (a.islands ? " --islands (same number of ranks)" : ""));
+    const Interrupted stop = StopCode();
+    std::fprintf(stderr, "flctune: stopped by %s after generation %d; checkpoint written to %s/checkpoint.json; "
+                 "continue with: flctune tune %s --out %s --resume%s\n",
+                 stop.signal == SIGTERM ? "SIGTERM" : "SIGINT", r.generations, r.run_dir.c_str(), a.campaign.c_str(),
+                 r.run_dir.c_str(), a.islands ? " --islands (same number of ranks)" : "");
+    std::fflush(stderr);
+    throw stop;
   }
   std::printf("run directory: %s\n", r.run_dir.c_str());
   if (r.islands > 1) std::printf("%d islands, %llu migrants accepted (migrations.csv)\n", r.islands,
@@ -94,7 +111,6 @@ void PrintResult(const TuneArgs& a, const apps::TuneResult& r) {
 }
 
 void RunTune(const TuneArgs& a, const CLI::App& cmd) {
-  if (a.islands && a.master_worker) throw std::runtime_error("tune: --islands and --master-worker exclude each other");
   const bool mpi = a.islands || a.master_worker;
   if (!mpi && opt::LaunchedWithSeveralRanks()) {
     throw std::runtime_error(
@@ -127,7 +143,8 @@ void RunTune(const TuneArgs& a, const CLI::App& cmd) {
   to.comm = comm.get();
   to.parallelism = a.islands ? apps::Parallelism::kIslands
                              : a.master_worker ? apps::Parallelism::kMasterWorker : apps::Parallelism::kSingle;
-  const bool tty = rank0 && ::isatty(STDERR_FILENO) == 1;
+  const ProgressMode mode = rank0 ? ResolveProgress(a.progress) : ProgressMode::kNone;
+  const bool tty = mode == ProgressMode::kAuto;
   if (tty) {
     to.progress = [](const apps::TuneProgress& p) {
       std::fprintf(stderr, "\r\033[Kgeneration %d/%d  best %.4f  validation best %.4f  %.1f eval/s  ETA %s", p.generation,
@@ -138,8 +155,19 @@ void RunTune(const TuneArgs& a, const CLI::App& cmd) {
       std::fprintf(stderr, "\r\033[K%s...", s.c_str());
       std::fflush(stderr);
     };
+  } else if (mode == ProgressMode::kPlain) {
+    to.progress = [](const apps::TuneProgress& p) {
+      std::fprintf(stderr, "generation %d/%d  best %.4f  validation best %.4f  %.1f eval/s  ETA %s\n", p.generation,
+                   p.max_generations, p.best, p.validation_best, p.evaluations_per_s, Duration(p.eta_s).c_str());
+      std::fflush(stderr);
+    };
+    to.status = [](const std::string& s) {
+      std::fprintf(stderr, "%s...\n", s.c_str());
+      std::fflush(stderr);
+    };
   }
   g_stop.store(false);
+  g_stop_signal.store(0);
   std::signal(SIGINT, OnStopSignal);
   std::signal(SIGTERM, OnStopSignal);
   apps::TuneResult r;
@@ -183,6 +211,8 @@ void RunTune(const TuneArgs& a, const CLI::App& cmd) {
   if (r.writer) {
     try {
       PrintResult(a, r);
+    } catch (const Interrupted&) {
+      // reported by PrintResult; every rank exits 128 + signal below
     } catch (const std::exception& e) {
       error = e.what();
       std::fprintf(stderr, "flctune: %s\n", e.what());
@@ -191,7 +221,8 @@ void RunTune(const TuneArgs& a, const CLI::App& cmd) {
     std::fflush(stderr);
   }
   comm->Barrier();
-  if (!error.empty() || r.status == apps::TuneStatus::kInterrupted) throw QuietExit{};
+  if (!error.empty()) throw QuietExit{};
+  if (r.status == apps::TuneStatus::kInterrupted) throw StopCode();
 }
 
 }  // namespace
@@ -207,11 +238,13 @@ void AddTuneCommand(CLI::App& app) {
   cmd->add_flag("--resume", args->resume, "Continue the run directory's checkpoint to the same result");
   cmd->add_flag("--force", args->force, "Replace an existing run directory");
   cmd->add_option("--set", args->set, "Override a campaign key, e.g. --set optimizer.method=pso+nlopt (repeatable)");
-  cmd->add_flag("--islands", args->islands,
+  CLI::Option* islands = cmd->add_flag("--islands", args->islands,
                 "Island model over MPI: one island per rank, migration as in the [islands] table "
                 "(mpirun -np N flctune tune ... --islands)");
   cmd->add_flag("--master-worker", args->master_worker,
-                "One population, its evaluations spread over the MPI ranks: the single-process result, faster");
+                "One population, its evaluations spread over the MPI ranks: the single-process result, faster")
+      ->excludes(islands);
+  AddProgressOptions(cmd, &args->progress);
   cmd->callback([args, cmd] { RunTune(*args, *cmd); });
 }
 

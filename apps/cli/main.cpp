@@ -4,6 +4,7 @@
 
 #include "commands.hpp"
 #include "flctune/config.hpp"
+#include "output.hpp"
 
 int main(int argc, char** argv) {
   CLI::App app{"flctune " FLCTUNE_VERSION
@@ -25,15 +26,22 @@ int main(int argc, char** argv) {
   flctune::cli::AddInferCommand(app);
   flctune::cli::AddExportCommand(app);
 
+  // Exit codes (output.hpp, README "The CLI"): 2 usage, 1 runtime error,
+  // 128 + signal after a clean stop.
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
-    return app.exit(e);
+    // --help and --version are "errors" with code 0; every other CLI11 code
+    // (106 for a bad value, 109 for an extra argument, ...) is a usage error.
+    const int code = app.exit(e);
+    return code == 0 ? 0 : flctune::cli::kExitUsage;
+  } catch (const flctune::cli::Interrupted& i) {
+    return 128 + i.signal;
   } catch (const flctune::cli::QuietExit&) {
-    return 1;
+    return flctune::cli::kExitFailure;
   } catch (const std::exception& e) {
     std::cerr << "flctune: " << e.what() << "\n";
-    return 1;
+    return flctune::cli::kExitFailure;
   }
   return 0;
 }

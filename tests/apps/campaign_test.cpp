@@ -1,14 +1,16 @@
 // `flctune tune` end to end on a tiny campaign (tests/fixtures/apps/tiny.toml:
 // 4 genomes x 2 short scenarios x a few generations), run as a child
-// process: thread-count independence, SIGKILL + --resume and SIGINT +
-// --resume give the bytes of an uninterrupted run, every output exists and
-// parses, the reported best is the validation-best.
+// process: thread-count independence, SIGKILL + --resume and SIGINT/SIGTERM +
+// --resume give the bytes of an uninterrupted run (exit codes 130/143), plain
+// progress prints one line per generation, usage errors exit 2, every output
+// exists and parses, the reported best is the validation-best.
 #include <gtest/gtest.h>
 #include <signal.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
 #include <chrono>
+#include <cstdio>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
@@ -157,21 +159,60 @@ TEST(Tune, KilledRunResumesToTheSameBytes) {
   ExpectSameOutputs(Reference(), d);
 }
 
-TEST(Tune, InterruptedRunExitsNonZeroWithCheckpointAndResumes) {
-  const fs::path d = TempRoot() / "interrupted";
+// SIGINT and SIGTERM (Slurm's preemption) both finish the generation, write
+// the checkpoint and exit 128 + signal; --resume gives the uninterrupted bytes.
+void InterruptAndResume(int signal, const std::string& name) {
+  const fs::path d = TempRoot() / name;
   const pid_t pid = Spawn({"tune", kTiny, "--out", d.string(), "--threads", "2", "--set", "budget.generations=6"},
                           d.string() + ".log");
   ASSERT_TRUE(WaitFor(d / "checkpoint.json", pid));
-  ::kill(pid, SIGINT);
+  ::kill(pid, signal);
   const int code = Wait(pid);
   if (code != 0) {
-    EXPECT_EQ(code, 1);
+    EXPECT_EQ(code, 128 + signal) << Slurp(d.string() + ".log.err");
     EXPECT_NE(Slurp(d.string() + ".log.err").find("--resume"), std::string::npos);
+    EXPECT_NE(Slurp(d.string() + ".log.err").find(signal == SIGTERM ? "SIGTERM" : "SIGINT"), std::string::npos);
     const nlohmann::json cp = opt::ReadCheckpoint((d / "checkpoint.json").string());
     EXPECT_FALSE(cp["campaign"]["finished"].get<bool>());
+  } else {
+    std::printf("  note: the run finished before %s arrived; only the resume was checked\n", name.c_str());
   }
   ASSERT_EQ(Tune(d, {"--resume", "--set", "budget.generations=6"}), 0) << Slurp(d.string() + ".log.err");
   ExpectSameOutputs(Reference(), d);
+}
+
+TEST(Tune, SigintExits130WithCheckpointAndResumes) { InterruptAndResume(SIGINT, "sigint"); }
+
+TEST(Tune, SigtermExits143WithCheckpointAndResumes) { InterruptAndResume(SIGTERM, "sigterm"); }
+
+TEST(Tune, PlainProgressUnderAPipePrintsOneLinePerGeneration) {
+  // stderr is a file here, not a terminal: auto means plain, no escape codes.
+  for (const char* mode : {"auto", "plain"}) {
+    const fs::path d = TempRoot() / (std::string("progress_") + mode);
+    ASSERT_EQ(Tune(d, {"--set", "budget.generations=3", "--progress", mode}), 0) << Slurp(d.string() + ".log.err");
+    const std::string err = Slurp(d.string() + ".log.err");
+    EXPECT_EQ(err.find('\033'), std::string::npos) << err;
+    EXPECT_EQ(err.find('\r'), std::string::npos) << err;
+    std::istringstream lines(err);
+    std::vector<std::string> generations;
+    for (std::string line; std::getline(lines, line);) {
+      if (line.rfind("generation ", 0) == 0) generations.push_back(line);
+    }
+    ASSERT_EQ(generations.size(), 3u) << err;
+    EXPECT_EQ(generations[0].rfind("generation 1/3 ", 0), 0u) << generations[0];
+    EXPECT_EQ(generations[2].rfind("generation 3/3 ", 0), 0u) << generations[2];
+  }
+  const fs::path quiet = TempRoot() / "progress_quiet";
+  ASSERT_EQ(Tune(quiet, {"--set", "budget.generations=2", "--quiet"}), 0);
+  EXPECT_EQ(Slurp(quiet.string() + ".log.err").find("generation"), std::string::npos);
+}
+
+TEST(Tune, UsageErrorsExit2) {
+  const fs::path d = TempRoot() / "usage";
+  EXPECT_EQ(Tune(d, {"--no-such-option"}), 2);
+  EXPECT_EQ(Tune(d, {"--progress", "fancy"}), 2);
+  EXPECT_EQ(Tune(d, {"--islands", "--master-worker"}), 2);
+  EXPECT_FALSE(fs::exists(d));
 }
 
 TEST(Tune, RunDirectoryRules) {

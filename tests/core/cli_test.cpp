@@ -1,5 +1,6 @@
 // The `info`, `infer` and `export` commands, run as a user would (the
-// flctune binary through the shell).
+// flctune binary through the shell), and the CLI conventions every command
+// shares (apps/cli/output.hpp): exit codes 0/1/2, `-` for stdout.
 #include <gtest/gtest.h>
 #include <sys/wait.h>
 #include <unistd.h>
@@ -10,6 +11,8 @@
 #include <filesystem>
 #include <fstream>
 #include <string>
+
+#include <nlohmann/json.hpp>
 
 #include "flctune/core/fld.hpp"
 #include "flctune/core/formats.hpp"
@@ -159,7 +162,7 @@ TEST(Cli, ExportThenInferGivesTheSameOutputs) {
     EXPECT_LE(MaxError(ReadFld(r.out, "stdout"), expected), 1e-6) << format;
   }
   const Result bad_format = RunCli("export " + Quote(fll) + " --format yaml");
-  EXPECT_EQ(bad_format.exit_code, 1);
+  EXPECT_EQ(bad_format.exit_code, 2);  // a usage error
   EXPECT_NE(bad_format.err.find("expected fll, fis, fcl or json"), std::string::npos);
 }
 
@@ -181,4 +184,74 @@ TEST(Cli, HelpForEveryCommand) {
     EXPECT_EQ(r.exit_code, 0) << command;
     EXPECT_NE(r.out.find("ruleset"), std::string::npos) << r.out;
   }
+}
+
+TEST(Cli, ExitCodes) {
+  const fs::path paper = fs::path(FLCTUNE_SOURCE_DIR) / "configs/controllers/paper_handmade.fll";
+  // 0: success and --help / --version.
+  EXPECT_EQ(RunCli("info " + Quote(paper)).exit_code, 0);
+  EXPECT_EQ(RunCli("--version").exit_code, 0);
+  EXPECT_EQ(RunCli("export --help").exit_code, 0);
+  // 2: usage errors (CLI11's own codes were 105..109).
+  for (const std::string args : {"", "no-such-command", "info", "info " + Quote(paper) + " extra",
+                                 "info " + Quote(paper) + " --no-such-option", "export " + Quote(paper),
+                                 "export " + Quote(paper) + " --format yaml", "eval " + Quote(paper),
+                                 "compare " + Quote(paper) + " --scenarios room:count=1 --progress fancy",
+                                 "eval " + Quote(paper) + " --scenarios room:count=1 --threads -3"}) {
+    const Result r = RunCli(args);
+    EXPECT_EQ(r.exit_code, 2) << "flctune " << args << "\n" << r.err;
+    EXPECT_FALSE(r.err.empty()) << args;
+  }
+  // 1: runtime errors (a file that does not exist or does not parse).
+  EXPECT_EQ(RunCli("info /nonexistent.fll").exit_code, 1);
+  EXPECT_EQ(RunCli("export /nonexistent.fll --format fis").exit_code, 1);
+}
+
+TEST(Cli, DashIsStdoutAndJsonParses) {
+  const fs::path dir = TempDir() / "dash";
+  fs::create_directories(dir);
+  const fs::path paper = fs::path(FLCTUNE_SOURCE_DIR) / "configs/controllers/paper_handmade.fll";
+  // Run from `dir`, so a file named '-' would show there.
+  const std::string here = fs::current_path().string();
+  fs::current_path(dir);
+  const Result json = RunCli("export " + Quote(paper) + " --format json -o -");
+  const Result info = RunCli("info " + Quote(paper) + " --json -");
+  const Result info_file = RunCli("info " + Quote(paper) + " --json info.json");
+  const bool dash_file = fs::exists(dir / "-");
+  fs::current_path(here);
+  ASSERT_EQ(json.exit_code, 0) << json.err;
+  EXPECT_FALSE(dash_file) << "a file named '-' was created";
+  EXPECT_NO_THROW(ReadRuleSet(json.out, RuleSetFormat::kJson, "stdout"));
+  ASSERT_EQ(info.exit_code, 0) << info.err;
+  nlohmann::json j;
+  ASSERT_NO_THROW(j = nlohmann::json::parse(info.out)) << info.out;
+  EXPECT_EQ(j["name"], "paper_handmade");
+  EXPECT_EQ(j["inputs"].size(), 6u);
+  EXPECT_EQ(j["outputs"].size(), 5u);
+  EXPECT_TRUE(j["validation"]["ok"].get<bool>());
+  EXPECT_EQ(j["type"], "TakagiSugeno");
+  // --json FILE: the text on stdout as before, the same JSON in the file.
+  ASSERT_EQ(info_file.exit_code, 0) << info_file.err;
+  EXPECT_NE(info_file.out.find("Validation: ok"), std::string::npos);
+  EXPECT_EQ(nlohmann::json::parse(ReadTextFile((dir / "info.json").string())), j);
+}
+
+TEST(Cli, EmptyAndOutputlessRuleSetsAreRejected) {
+  const fs::path dir = TempDir();
+  const fs::path empty = dir / "empty.fll", no_rules = dir / "no_rules.fll", no_outputs = dir / "no_outputs.fll";
+  std::ofstream(empty) << "Engine: empty\n";
+  std::ofstream(no_rules) << "Engine: no_rules\nInputVariable: a\n  term: t Ramp 0 1\nOutputVariable: y\n"
+                             "  defuzzifier: WeightedAverage\n  term: c Constant 1\n";
+  std::ofstream(no_outputs) << "Engine: no_outputs\nInputVariable: a\n  term: t Ramp 0 1\n";
+  for (const fs::path& f : {empty, no_rules, no_outputs}) {
+    const Result info = RunCli("info " + Quote(f));
+    EXPECT_EQ(info.exit_code, 1) << f;
+    EXPECT_NE(info.out.find("the engine has no rules"), std::string::npos) << info.out;
+    const Result exported = RunCli("export --format fis " + Quote(f));
+    EXPECT_EQ(exported.exit_code, 1) << f;
+    EXPECT_NE(exported.err.find(f.string() + ":"), std::string::npos) << exported.err;
+    EXPECT_NE(exported.err.find("no rules"), std::string::npos) << exported.err;
+  }
+  EXPECT_NE(RunCli("info " + Quote(empty)).out.find("no output variables"), std::string::npos);
+  EXPECT_NE(RunCli("info " + Quote(no_outputs)).out.find("no output variables"), std::string::npos);
 }

@@ -7,6 +7,8 @@
 #include <sstream>
 #include <string>
 
+#include <nlohmann/json.hpp>
+
 namespace {
 
 struct CliRun {
@@ -14,8 +16,9 @@ struct CliRun {
   std::string out;
 };
 
-CliRun Cli(const std::string& args) {
-  const std::string cmd = std::string(FLCTUNE_CLI) + " " + args + " 2>&1";
+// stdout and stderr merged, or stdout alone (for outputs that must parse).
+CliRun Cli(const std::string& args, bool with_stderr = true) {
+  const std::string cmd = std::string(FLCTUNE_CLI) + " " + args + (with_stderr ? " 2>&1" : " 2>/dev/null");
   CliRun r{-1, ""};
   FILE* p = popen(cmd.c_str(), "r");
   if (p == nullptr) return r;
@@ -24,6 +27,8 @@ CliRun Cli(const std::string& args) {
   r.status = pclose(p);
   return r;
 }
+
+CliRun CliStdout(const std::string& args) { return Cli(args, false); }
 
 std::string Controller() { return std::string(FLCTUNE_SOURCE_DIR) + "/configs/controllers/paper_handmade.fll"; }
 std::string Tmp(const std::string& name) { return ::testing::TempDir() + "flctune_sim_" + name; }
@@ -50,6 +55,37 @@ TEST(CliSim, EvalWritesJsonAndTraceCsv) {
   const std::string svg = Tmp("ep.svg");
   const CliRun s = Cli("render " + Controller() + " --scenarios room:count=2,seed=4 --index 0 -o " + svg);
   ASSERT_EQ(s.status, 0) << s.out;
+}
+
+TEST(CliSim, JsonDashIsStdoutAndParses) {
+  const std::string set = " --scenarios room:count=2,seed=4 ";
+  const CliRun eval = CliStdout("eval " + Controller() + set + "--json - --progress plain");
+  ASSERT_EQ(eval.status, 0) << eval.out;
+  nlohmann::json j;
+  ASSERT_NO_THROW(j = nlohmann::json::parse(eval.out)) << eval.out;
+  EXPECT_EQ(j["aggregates"]["episodes"], 2);
+  const CliRun compare = CliStdout("compare " + Controller() + " " + Controller() + set + "--json - --quiet");
+  ASSERT_EQ(compare.status, 0) << compare.out;
+  ASSERT_NO_THROW(j = nlohmann::json::parse(compare.out)) << compare.out;
+  ASSERT_EQ(j["tests"].size(), 1u);
+  EXPECT_EQ(j["tests"][0]["wilcoxon"]["p_adjusted"], 1.0);
+  EXPECT_EQ(j["tests"][0]["mcnemar"]["p_adjusted"], 1.0);
+  const CliRun scenarios = CliStdout("scenarios room:count=2,seed=4 --json -");
+  ASSERT_EQ(scenarios.status, 0) << scenarios.out;
+  ASSERT_NO_THROW(j = nlohmann::json::parse(scenarios.out)) << scenarios.out;
+  EXPECT_EQ(j["count"], 2);
+  // -o - for render and trace: the file on stdout, the summary on stderr.
+  const CliRun svg = CliStdout("render " + Controller() + set + "--index 0 -o -");
+  ASSERT_EQ(svg.status, 0);
+  EXPECT_EQ(svg.out.rfind("<?xml", 0), 0u) << svg.out.substr(0, 200);
+  const CliRun csv = CliStdout("trace " + Controller() + set + "--index 0 -o -");
+  ASSERT_EQ(csv.status, 0);
+  EXPECT_EQ(csv.out.rfind("time_s,x_m,y_m,yaw_rad", 0), 0u) << csv.out.substr(0, 200);
+  // Plain progress: lines, no escape codes (stderr merged here).
+  const CliRun plain = Cli("eval " + Controller() + " --scenarios room:count=20,seed=4 --progress plain");
+  ASSERT_EQ(plain.status, 0) << plain.out;
+  EXPECT_NE(plain.out.find("eval: episodes 20 / 20\n"), std::string::npos) << plain.out;
+  EXPECT_EQ(plain.out.find('\033'), std::string::npos);
 }
 
 TEST(CliSim, BadInputFailsWithAMessage) {

@@ -231,7 +231,7 @@ TEST(ScenariosCli, ListsAShorthandAsTableAndJson) {
   EXPECT_EQ(table.first, 0) << table.second;
   EXPECT_NE(table.second.find("room:seed=3/0"), std::string::npos) << table.second;
   EXPECT_NE(table.second.find("room:seed=3/1"), std::string::npos) << table.second;
-  const auto json = RunCli("scenarios dynamic:count=1,seed=2,moving_count=3 --json");
+  const auto json = RunCli("scenarios dynamic:count=1,seed=2,moving_count=3 --json -");
   EXPECT_EQ(json.first, 0) << json.second;
   EXPECT_NE(json.second.find("\"moving\": 3"), std::string::npos) << json.second;
   EXPECT_NE(json.second.find("\"shortest_path_m\""), std::string::npos) << json.second;
