@@ -5,3 +5,6 @@ flctune_module(NAME sim DEPS flctune::core tomlplusplus::tomlplusplus OpenMP::Op
 # PNG maps (map_import.cpp, sim-scenarios): libpng-dev.
 find_package(PNG REQUIRED)
 target_link_libraries(flctune_sim PRIVATE PNG::PNG)
+# map_server YAML (map_import.cpp): libyaml-cpp-dev.
+find_package(yaml-cpp REQUIRED)
+target_link_libraries(flctune_sim PRIVATE yaml-cpp)

@@ -2,6 +2,7 @@
 #include "flctune/sim/map_import.hpp"
 
 #include <png.h>
+#include <yaml-cpp/yaml.h>
 
 #include <algorithm>
 #include <cmath>
@@ -187,81 +188,88 @@ GrayImage ReadPng(const std::string& path, std::int64_t max_pixels) {
 }
 
 MapMetadata ParseMapYaml(const std::string& text, const std::string& file) {
+  // yaml-cpp reads every YAML form map_server reads (block or flow
+  // sequences, quoted or plain scalars, comments, documents); the keys are
+  // then checked here. Lines are 1-based (yaml-cpp's marks are 0-based).
+  YAML::Node root;
+  try {
+    root = YAML::Load(text);
+  } catch (const YAML::ParserException& e) {
+    throw ParseError(file, e.mark.line + 1, "YAML: " + e.msg);
+  }
+  int last_line = 1;
+  for (std::size_t i = 0; i < text.size(); ++i) last_line += text[i] == '\n' && i + 1 < text.size();
+  if (!root.IsMap()) {
+    throw ParseError(file, root.IsDefined() && !root.IsNull() ? root.Mark().line + 1 : 1,
+                     "expected a map of keys (image, resolution, origin, ...)");
+  }
+  auto line_of = [](const YAML::Node& n) { return n.Mark().line + 1; };
+  auto scalar = [&](const YAML::Node& n, const std::string& key) {
+    if (!n.IsScalar()) throw ParseError(file, line_of(n), key + ": expected a single value");
+    return Trim(n.Scalar());
+  };
+  auto number = [&](const YAML::Node& n, const std::string& key) {
+    const std::string v = scalar(n, key);
+    double d;
+    if (!ParseDouble(v, &d)) throw ParseError(file, line_of(n), key + ": '" + v + "' is not a number");
+    return d;
+  };
   MapMetadata meta;
   bool have_image = false, have_resolution = false;
   std::vector<std::string> seen;
-  std::istringstream in(text);
-  std::string raw;
-  int line = 0;
-  while (std::getline(in, raw)) {
-    ++line;
-    // Strip comments (a '#' outside quotes).
-    std::string s;
-    char quote = 0;
-    for (char c : raw) {
-      if (quote == 0 && c == '#') break;
-      if (c == '"' || c == '\'') quote = quote == c ? 0 : (quote == 0 ? c : quote);
-      s.push_back(c);
-    }
-    s = Trim(s);
-    if (s.empty() || s == "---") continue;
-    const std::size_t colon = s.find(':');
-    if (colon == std::string::npos) throw ParseError(file, line, "expected 'key: value', found '" + s + "'");
-    const std::string key = Trim(s.substr(0, colon));
-    std::string value = Trim(s.substr(colon + 1));
+  for (const auto& kv : root) {
+    const int line = line_of(kv.first);
+    if (!kv.first.IsScalar()) throw ParseError(file, line, "expected a key such as 'image'");
+    const std::string key = kv.first.Scalar();
+    const YAML::Node& value = kv.second;
     if (std::find(seen.begin(), seen.end(), key) != seen.end()) throw ParseError(file, line, "duplicate key '" + key + "'");
     seen.push_back(key);
-    if (value.size() >= 2 && (value.front() == '"' || value.front() == '\'') && value.back() == value.front()) {
-      value = value.substr(1, value.size() - 2);
-    }
-    auto number = [&](const char* what) {
-      double d;
-      if (!ParseDouble(value, &d)) throw ParseError(file, line, std::string(what) + ": '" + value + "' is not a number");
-      return d;
-    };
+    const int value_line = value.IsNull() ? line : line_of(value);
     if (key == "image") {
-      if (value.empty()) throw ParseError(file, line, "image: empty path");
-      const std::filesystem::path p(value);
-      meta.image_path = p.is_absolute() ? value : (std::filesystem::path(file).parent_path() / p).string();
+      const std::string path = value.IsNull() ? std::string() : scalar(value, key);
+      if (path.empty()) throw ParseError(file, value_line, "image: empty path");
+      const std::filesystem::path p(path);
+      meta.image_path = p.is_absolute() ? path : (std::filesystem::path(file).parent_path() / p).string();
       have_image = true;
     } else if (key == "resolution") {
-      meta.resolution_m = number("resolution");
-      if (!(meta.resolution_m > 0.0)) throw ParseError(file, line, "resolution = " + value + "; must be > 0 (m/cell)");
+      meta.resolution_m = number(value, key);
+      if (!(meta.resolution_m > 0.0)) {
+        throw ParseError(file, value_line, "resolution = " + value.Scalar() + "; must be > 0 (m/cell)");
+      }
       have_resolution = true;
     } else if (key == "origin") {
-      if (value.size() < 2 || value.front() != '[' || value.back() != ']') {
-        throw ParseError(file, line, "origin: expected [x, y, yaw], found '" + value + "'");
+      if (!value.IsSequence()) {
+        throw ParseError(file, value_line,
+                         "origin: expected [x, y, yaw], found '" + (value.IsScalar() ? value.Scalar() : std::string()) + "'");
       }
       std::vector<double> v;
-      std::istringstream items(value.substr(1, value.size() - 2));
-      std::string item;
-      while (std::getline(items, item, ',')) {
-        double d;
-        if (!ParseDouble(item, &d)) throw ParseError(file, line, "origin: '" + Trim(item) + "' is not a number");
-        v.push_back(d);
+      for (const YAML::Node& item : value) v.push_back(number(item, "origin"));
+      if (v.size() != 3) {
+        throw ParseError(file, value_line, "origin: expected 3 numbers [x, y, yaw], found " + std::to_string(v.size()));
       }
-      if (v.size() != 3) throw ParseError(file, line, "origin: expected 3 numbers [x, y, yaw], found " + std::to_string(v.size()));
       meta.origin = {v[0], v[1], v[2]};
     } else if (key == "negate") {
-      if (value == "0" || value == "false") meta.negate = false;
-      else if (value == "1" || value == "true") meta.negate = true;
-      else throw ParseError(file, line, "negate: '" + value + "'; expected 0 or 1");
+      const std::string v = scalar(value, key);
+      if (v == "0" || v == "false") meta.negate = false;
+      else if (v == "1" || v == "true") meta.negate = true;
+      else throw ParseError(file, value_line, "negate: '" + v + "'; expected 0 or 1");
     } else if (key == "occupied_thresh" || key == "free_thresh") {
-      const double d = number(key.c_str());
-      if (!(d >= 0.0 && d <= 1.0)) throw ParseError(file, line, key + " = " + value + "; must be in [0, 1]");
+      const double d = number(value, key);
+      if (!(d >= 0.0 && d <= 1.0)) throw ParseError(file, value_line, key + " = " + value.Scalar() + "; must be in [0, 1]");
       (key == "free_thresh" ? meta.free_thresh : meta.occupied_thresh) = d;
     } else if (key == "mode") {
-      if (value != "trinary") throw ParseError(file, line, "mode: '" + value + "'; only 'trinary' is supported");
+      const std::string v = scalar(value, key);
+      if (v != "trinary") throw ParseError(file, value_line, "mode: '" + v + "'; only 'trinary' is supported");
     } else {
       throw ParseError(file, line,
                        "unknown key '" + key +
                            "' (expected image, resolution, origin, negate, occupied_thresh, free_thresh, mode)");
     }
   }
-  if (!have_image) throw ParseError(file, line, "missing key 'image'");
-  if (!have_resolution) throw ParseError(file, line, "missing key 'resolution'");
+  if (!have_image) throw ParseError(file, last_line, "missing key 'image'");
+  if (!have_resolution) throw ParseError(file, last_line, "missing key 'resolution'");
   if (!(meta.free_thresh < meta.occupied_thresh)) {
-    throw ParseError(file, line,
+    throw ParseError(file, last_line,
                      "free_thresh = " + std::to_string(meta.free_thresh) + " must be below occupied_thresh = " +
                          std::to_string(meta.occupied_thresh));
   }

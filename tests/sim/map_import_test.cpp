@@ -51,7 +51,30 @@ TEST_P(TinyMap, UnknownFreeLeavesTheOccupiedPixelOnly) {
   ExpectBox(m.obstacles[1], 2.75, 2.25, 0.25, 0.25);
 }
 
-INSTANTIATE_TEST_SUITE_P(Formats, TinyMap, ::testing::Values("tiny_p5.yaml", "tiny_p2.yaml", "tiny_png.yaml"));
+INSTANTIATE_TEST_SUITE_P(Formats, TinyMap,
+                         ::testing::Values("tiny_p5.yaml", "tiny_p2.yaml", "tiny_png.yaml",
+                                           // YAML forms (yaml-cpp): block-list origin, flow map, negated image
+                                           "tiny_block_origin.yaml", "tiny_flow_map.yaml", "tiny_negated.yaml"));
+
+TEST(MapImport, YamlFormsGiveTheSameMetadataAndGrid) {
+  const MapMetadata flow = ParseMapYaml("image: a.pgm\nresolution: 0.5\norigin: [1, 2, 0.5]\n", "flow.yaml");
+  const MapMetadata block =
+      ParseMapYaml("image: 'a.pgm'\nresolution: 0.5\norigin:\n  - 1\n  - 2\n  - 0.5  # yaw\n", "block.yaml");
+  EXPECT_EQ(flow.image_path, block.image_path);
+  EXPECT_EQ(flow.origin.x_m, block.origin.x_m);
+  EXPECT_EQ(flow.origin.y_m, block.origin.y_m);
+  EXPECT_EQ(flow.origin.yaw_rad, block.origin.yaw_rad);
+  EXPECT_EQ(block.origin.yaw_rad, 0.5);
+  const ImportedMap a = ImportMap(Fixture("tiny_p5.yaml")), b = ImportMap(Fixture("tiny_block_origin.yaml")),
+                    c = ImportMap(Fixture("tiny_negated.yaml"));
+  ASSERT_EQ(a.obstacles.size(), b.obstacles.size());
+  ASSERT_EQ(a.obstacles.size(), c.obstacles.size());
+  for (std::size_t i = 0; i < a.obstacles.size(); ++i) {
+    EXPECT_EQ(a.obstacles[i].pose.x_m, b.obstacles[i].pose.x_m);
+    EXPECT_EQ(a.obstacles[i].pose.x_m, c.obstacles[i].pose.x_m);
+    EXPECT_EQ(a.obstacles[i].half_width_m, c.obstacles[i].half_width_m);
+  }
+}
 
 TEST(MapImport, PgmAndPngDecodeTheSamePixels) {
   const GrayImage p5 = ReadPgm(Fixture("tiny_p5.pgm"));
@@ -159,7 +182,9 @@ INSTANTIATE_TEST_SUITE_P(
                       BadMap{"bad_resolution_text.yaml", 2, "resolution: 'fine' is not a number"},
                       BadMap{"bad_origin.yaml", 3, "origin: expected 3 numbers"},
                       BadMap{"bad_key.yaml", 3, "unknown key 'occupied_tresh'"},
-                      BadMap{"bad_truncated.yaml", 5, "bad_truncated.pgm:5: PGM: pixel data truncated"}));
+                      BadMap{"bad_truncated.yaml", 5, "bad_truncated.pgm:5: PGM: pixel data truncated"},
+                      BadMap{"bad_yaml_syntax.yaml", 4, "YAML: "},
+                      BadMap{"bad_origin_scalar.yaml", 3, "origin: expected [x, y, yaw]"}));
 
 TEST(MapImport, OversizedImagesAreRefused) {
   EXPECT_THROW(ParsePgm("P5 100000 100000 255\n", "huge.pgm"), ParseError);
