@@ -74,10 +74,37 @@ std::vector<double> Numbers(const std::string& text, const std::string& file, in
   return v;
 }
 
-Transform PoseOf(const xml::Element& el, const std::string& file) {
+// The <pose> of `el` in the frame of its parent, named `parent_frame`
+// ("world" for a world's model, the model for a link or nested model, the
+// link for a collision). SDF 1.7+ attributes: degrees="true" takes the
+// angles in degrees; relative_to may name that parent frame (the default);
+// another frame, and rotation_format other than euler_rpy, are refused
+// with file:line (frame graphs are not resolved).
+Transform PoseOf(const xml::Element& el, const std::string& file, const std::string& parent_frame) {
   const xml::Element* pose = el.Child("pose");
   if (pose == nullptr) return {};
-  const std::vector<double> p = Numbers(pose->text, file, pose->line, "<pose> of <" + el.name + ">", 6);
+  const std::string what = "<pose> of <" + el.name + (el.Attribute("name") ? " '" + *el.Attribute("name") + "'" : "") + ">";
+  bool degrees = false;
+  if (const std::string* d = pose->Attribute("degrees")) {
+    if (*d == "true" || *d == "1") degrees = true;
+    else if (*d != "false" && *d != "0") throw ParseError(file, pose->line, what + ": degrees='" + *d + "'; expected true or false");
+  }
+  if (const std::string* f = pose->Attribute("rotation_format")) {
+    if (*f != "euler_rpy") {
+      throw ParseError(file, pose->line, what + ": rotation_format='" + *f + "' is not supported (only euler_rpy)");
+    }
+  }
+  if (const std::string* r = pose->Attribute("relative_to")) {
+    if (!r->empty() && *r != parent_frame && !(*r == "__model__" && el.name == "link")) {
+      throw ParseError(file, pose->line,
+                       what + ": relative_to='" + *r + "' is not supported: only the parent frame '" + parent_frame +
+                           "' (the default) is");
+    }
+  }
+  std::vector<double> p = Numbers(pose->text, file, pose->line, what, 6);
+  if (degrees) {
+    for (int i = 3; i < 6; ++i) p[static_cast<std::size_t>(i)] *= 3.14159265358979323846 / 180.0;
+  }
   return FromPose(p[0], p[1], p[2], p[3], p[4], p[5]);
 }
 
@@ -217,22 +244,23 @@ void AddGeometry(Context& cx, const xml::Element& geometry, const Transform& t, 
   }
 }
 
-void AddModel(Context& cx, const xml::Element& model, const Transform& parent, int depth) {
+void AddModel(Context& cx, const xml::Element& model, const Transform& parent, const std::string& parent_frame,
+              int depth) {
   if (depth > 32) throw ParseError(cx.file, model.line, "models nested deeper than 32 levels");
   const std::string model_name = NameOf(model);
   const StatePoses* state = depth == 0 ? cx.Find(model_name) : nullptr;
   const Transform world_model =
-      state != nullptr && state->has_model ? state->model : Compose(parent, PoseOf(model, cx.file));
+      state != nullptr && state->has_model ? state->model : Compose(parent, PoseOf(model, cx.file, parent_frame));
   for (const xml::Element& child : model.children) {
     if (child.name == "model") {
-      AddModel(cx, child, world_model, depth + 1);
+      AddModel(cx, child, world_model, model_name, depth + 1);
     } else if (child.name == "include") {
       const xml::Element* uri = child.Child("uri");
       Warn(cx, child.line,
            "model '" + model_name + "': <include> " + (uri != nullptr ? "'" + uri->text + "' " : std::string()) +
                "cannot be resolved; skipped");
     } else if (child.name == "link") {
-      Transform world_link = Compose(world_model, PoseOf(child, cx.file));
+      Transform world_link = Compose(world_model, PoseOf(child, cx.file, model_name));
       if (state != nullptr) {
         for (const auto& kv : state->links) {
           if (kv.first == NameOf(child)) world_link = kv.second;
@@ -242,7 +270,7 @@ void AddModel(Context& cx, const xml::Element& model, const Transform& parent, i
         const std::string who = "model '" + model_name + "' link '" + NameOf(child) + "' collision '" + NameOf(*col) + "'";
         const xml::Element* geometry = col->Child("geometry");
         if (geometry == nullptr) throw ParseError(cx.file, col->line, who + ": <collision> has no <geometry>");
-        AddGeometry(cx, *geometry, Compose(world_link, PoseOf(*col, cx.file)), who);
+        AddGeometry(cx, *geometry, Compose(world_link, PoseOf(*col, cx.file, NameOf(child))), who);
       }
     }
   }
@@ -303,9 +331,9 @@ SdfWorld ParseSdfWorld(const std::string& text, const std::string& file, const S
       for (const xml::Element* m : st->Children("model")) {
         StatePoses sp;
         sp.has_model = m->Child("pose") != nullptr;
-        sp.model = PoseOf(*m, file);
+        sp.model = PoseOf(*m, file, "world");
         for (const xml::Element* l : m->Children("link")) {
-          if (l->Child("pose") != nullptr) sp.links.emplace_back(NameOf(*l), PoseOf(*l, file));
+          if (l->Child("pose") != nullptr) sp.links.emplace_back(NameOf(*l), PoseOf(*l, file, "world"));
         }
         cx.state.emplace_back(NameOf(*m), std::move(sp));
       }
@@ -313,7 +341,7 @@ SdfWorld ParseSdfWorld(const std::string& text, const std::string& file, const S
   }
   for (const xml::Element& child : world_el->children) {
     if (child.name == "model") {
-      AddModel(cx, child, Transform{}, 0);
+      AddModel(cx, child, Transform{}, "world", 0);
     } else if (child.name == "include") {
       const xml::Element* uri = child.Child("uri");
       Warn(cx, child.line,

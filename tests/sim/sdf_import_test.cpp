@@ -88,6 +88,36 @@ TEST(SdfImport, TiltedBoxFootprintBoundsTheProjection) {
   EXPECT_NEAR(2 * std::min(o.half_width_m, o.half_height_m), 0.2, 1e-9);
 }
 
+TEST(SdfImport, PoseDegreesAndRelativeTo) {
+  // SDF 1.7+: degrees="true" gives the angles in degrees (45 deg, not 45 rad);
+  // relative_to naming the default frame changes nothing.
+  auto world = [](const std::string& model_pose, const std::string& link_pose) {
+    return "<sdf version='1.7'><world name='w'><model name='m'>" + model_pose + "<link name='l'>" + link_pose +
+           "<collision name='c'><geometry><box><size>1 0.5 1</size></box></geometry></collision>"
+           "</link></model></world></sdf>";
+  };
+  const SdfWorld deg = ParseSdfWorld(world("<pose degrees='true'>1 2 0 0 0 45</pose>", ""), "deg.sdf");
+  const SdfWorld rad = ParseSdfWorld(world("<pose>1 2 0 0 0 0.78539816339744828</pose>", ""), "rad.sdf");
+  ASSERT_EQ(deg.obstacles.size(), 1u);
+  EXPECT_NEAR(deg.obstacles[0].pose.yaw_rad, 0.78539816339744828, 1e-15);
+  EXPECT_NEAR(deg.obstacles[0].pose.yaw_rad, rad.obstacles[0].pose.yaw_rad, 1e-15);
+  const SdfWorld rel = ParseSdfWorld(
+      world("<pose relative_to='world'>1 2 0 0 0 0.5</pose>", "<pose relative_to='m'>0.5 0 0 0 0 0</pose>"), "rel.sdf");
+  const SdfWorld plain = ParseSdfWorld(world("<pose>1 2 0 0 0 0.5</pose>", "<pose>0.5 0 0 0 0 0</pose>"), "plain.sdf");
+  EXPECT_EQ(rel.obstacles[0].pose.x_m, plain.obstacles[0].pose.x_m);
+  EXPECT_EQ(rel.obstacles[0].pose.yaw_rad, plain.obstacles[0].pose.yaw_rad);
+  // Other frames and formats are refused with file:line, never read as radians in the wrong frame.
+  try {
+    ParseSdfWorld(world("", "\n<pose relative_to='other_link'>0 0 0 0 0 0</pose>"), "other.sdf");
+    FAIL();
+  } catch (const ParseError& e) {
+    EXPECT_EQ(e.line(), 2) << e.what();
+    EXPECT_NE(std::string(e.what()).find("relative_to='other_link' is not supported"), std::string::npos) << e.what();
+  }
+  EXPECT_THROW(ParseSdfWorld(world("<pose degrees='yes'>0 0 0 0 0 1</pose>", ""), "x.sdf"), ParseError);
+  EXPECT_THROW(ParseSdfWorld(world("<pose rotation_format='quat_xyzw'>0 0 0 0 0 0 1</pose>", ""), "x.sdf"), ParseError);
+}
+
 struct BadSdf {
   const char* file;
   int line;

@@ -7,6 +7,11 @@
 //     world_T_geometry = world_T_model * model_T_link * link_T_collision
 //   where each T comes from a <pose>x y z roll pitch yaw</pose> (default
 //   identity; rotation R = Rz(yaw) Ry(pitch) Rx(roll), as SDF defines it).
+//   SDF 1.7+ <pose> attributes: degrees="true" (angles in degrees) is
+//   honoured; relative_to may name only the element's default frame (the
+//   parent model for a link or nested model, "world" for a world's model,
+//   the link for a collision); any other frame, and a rotation_format other
+//   than euler_rpy, is a ParseError "file:line" (frame graphs are not resolved).
 //   Geometry -> Obstacle (2-D footprint on the ground plane):
 //     <box><size>sx sy sz</size>   -> kBox: the rectangle bounding the
 //                                      projected box, aligned with its yaw
