@@ -24,11 +24,6 @@ std::string G(double v) {
   std::snprintf(buf, sizeof buf, "%.17g", v);
   return buf;
 }
-std::string Short(double v) {
-  char buf[32];
-  std::snprintf(buf, sizeof buf, "%.3g", v);
-  return buf;
-}
 std::string Escape(const std::string& s) {
   std::string out;
   for (char c : s) {
@@ -56,16 +51,52 @@ std::string Header(double w, double h) {
          " " + N(h) + "\" font-family=\"sans-serif\" font-size=\"12\">\n<rect width=\"100%\" height=\"100%\" fill=\"white\"/>\n";
 }
 
+}  // namespace
+
+std::vector<double> NiceTicks(double lo, double hi, int target) {
+  std::vector<double> ticks;
+  if (!(hi > lo) || !std::isfinite(lo) || !std::isfinite(hi) || target < 1) return ticks;
+  const double raw = (hi - lo) / target;
+  const double decade = std::pow(10.0, std::floor(std::log10(raw)));
+  double step = 10.0 * decade;
+  for (double m : {1.0, 2.0, 5.0}) {
+    if (m * decade >= raw) {
+      step = m * decade;
+      break;
+    }
+  }
+  // Integer multiples of the step, so 0.1 * 3 prints as 0.3, not 0.30000000000000004.
+  for (double k = std::ceil(lo / step - 1e-9); k * step <= hi + 1e-9 * step; k += 1.0) {
+    const double v = k * step;
+    ticks.push_back(std::fabs(v) < 1e-12 * step ? 0.0 : v);
+  }
+  return ticks;
+}
+
+std::string TickLabel(double v, double step) {
+  const int decimals = step >= 1.0 ? 0 : static_cast<int>(std::ceil(-std::log10(step) - 1e-9));
+  char buf[40];
+  std::snprintf(buf, sizeof buf, "%.*f", decimals, v);
+  return buf;
+}
+
+namespace {
+
 std::string Axes(const Frame& f, const std::string& title, const std::string& xlabel, const std::string& ylabel) {
   std::ostringstream o;
   o << "<text x=\"" << N(f.w / 2) << "\" y=\"18\" text-anchor=\"middle\" font-size=\"14\">" << Escape(title) << "</text>\n";
   o << "<rect x=\"" << N(f.left) << "\" y=\"" << N(f.top) << "\" width=\"" << N(f.w - f.left - f.right) << "\" height=\""
     << N(f.h - f.top - f.bottom) << "\" fill=\"none\" stroke=\"#444\"/>\n";
-  for (int i = 0; i <= 4; ++i) {
-    const double xv = f.x0 + (f.x1 - f.x0) * i / 4.0, yv = f.y0 + (f.y1 - f.y0) * i / 4.0;
-    o << "<text x=\"" << N(f.X(xv)) << "\" y=\"" << N(f.h - f.bottom + 15) << "\" text-anchor=\"middle\">" << Short(xv)
+  const std::vector<double> xt = NiceTicks(f.x0, f.x1, 5), yt = NiceTicks(f.y0, f.y1, 5);
+  for (double xv : xt) {
+    const double step = xt.size() > 1 ? xt[1] - xt[0] : 1.0;
+    o << "<text x=\"" << N(f.X(xv)) << "\" y=\"" << N(f.h - f.bottom + 15) << "\" text-anchor=\"middle\">"
+      << TickLabel(xv, step) << "</text>\n";
+  }
+  for (double yv : yt) {
+    const double step = yt.size() > 1 ? yt[1] - yt[0] : 1.0;
+    o << "<text x=\"" << N(f.left - 5) << "\" y=\"" << N(f.Y(yv) + 4) << "\" text-anchor=\"end\">" << TickLabel(yv, step)
       << "</text>\n";
-    o << "<text x=\"" << N(f.left - 5) << "\" y=\"" << N(f.Y(yv) + 4) << "\" text-anchor=\"end\">" << Short(yv) << "</text>\n";
     o << "<line x1=\"" << N(f.left) << "\" y1=\"" << N(f.Y(yv)) << "\" x2=\"" << N(f.w - f.right) << "\" y2=\"" << N(f.Y(yv))
       << "\" stroke=\"#ddd\"/>\n";
   }
@@ -84,10 +115,12 @@ std::string Polyline(const Frame& f, const std::vector<std::pair<double, double>
   return o.str();
 }
 
-std::string Legend(const Frame& f, const std::vector<std::pair<std::string, std::string>>& items, double x = -1) {
+// The legend sits right of the plot box (in the frame's right margin), so it
+// never covers the data.
+std::string Legend(const Frame& f, const std::vector<std::pair<std::string, std::string>>& items) {
   std::ostringstream o;
   double y = f.top + 14;
-  const double lx = x >= 0 ? x : f.w - f.right - 170;
+  const double lx = f.w - f.right + 10;
   for (const auto& [label, style] : items) {
     o << "<line x1=\"" << N(lx) << "\" y1=\"" << N(y - 4) << "\" x2=\"" << N(lx + 20) << "\" y2=\"" << N(y - 4) << "\" "
       << style << " stroke-width=\"2\"/>\n";
@@ -111,6 +144,8 @@ std::string LogCsv(const std::vector<LogRow>& rows) {
 
 std::string ConvergenceSvg(const std::vector<LogRow>& rows) {
   Frame f;
+  f.w = 820;
+  f.right = 200;  // the legend
   double lo = std::numeric_limits<double>::infinity(), hi = -lo;
   for (const LogRow& r : rows) {
     for (double v : {r.best, r.mean, r.validation}) {
@@ -146,6 +181,8 @@ std::string MembershipSvg(const core::Engine& before, const core::Engine& after,
   const core::InputVariable& va = after.inputs[static_cast<std::size_t>(ia)];
   Frame f;
   f.h = 260;
+  f.w = 760;
+  f.right = 140;  // the legend
   f.x0 = vb.minimum;
   f.x1 = vb.maximum > vb.minimum ? vb.maximum : vb.minimum + 1;
   f.y0 = 0;
@@ -171,7 +208,7 @@ std::string MembershipSvg(const core::Engine& before, const core::Engine& after,
   };
   draw(vb, true);
   draw(va, false);
-  s += Legend(f, legend, f.w - f.right - 110);
+  s += Legend(f, legend);
   return s + "</svg>\n";
 }
 

@@ -67,11 +67,36 @@ std::string RenderSvg(const Scenario& s, const std::vector<TraceRow>& trace, con
   const Frame f{lo_x - margin, hi_y + margin, o.pixels_per_m};
   const double w = (hi_x - lo_x + 2 * margin) * o.pixels_per_m, h = (hi_y - lo_y + 2 * margin) * o.pixels_per_m;
 
+  // The title and the colour key sit in a band above the map, in a font
+  // size that fits the map's width (down to 8 px; below that the canvas
+  // widens). 0.6 em is an upper estimate of a sans-serif glyph's width.
+  const std::string title = o.title.empty() ? s.name : o.title;
+  std::vector<std::string> lines;
+  if (!title.empty()) lines = {title, "trajectory: blue = tracking, red = avoidance"};
+  std::size_t longest = 0;
+  for (const std::string& l : lines) longest = std::max(longest, l.size());
+  constexpr double kGlyphEm = 0.6, kPad = 8.0;
+  const double font = longest == 0 ? 14.0 : std::clamp((w - 2 * kPad) / (kGlyphEm * static_cast<double>(longest)), 8.0, 14.0);
+  const double width = std::max(w, kGlyphEm * font * static_cast<double>(longest) + 2 * kPad);
+  const double band = lines.empty() ? 0.0 : static_cast<double>(lines.size()) * (font + 4.0) + 6.0;
+
   std::ostringstream out;
   out << "<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n"
-      << "<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"" << Num(w) << "\" height=\"" << Num(h)
-      << "\" viewBox=\"0 0 " << Num(w) << " " << Num(h) << "\">\n"
+      << "<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"" << Num(width) << "\" height=\"" << Num(h + band)
+      << "\" viewBox=\"0 0 " << Num(width) << " " << Num(h + band) << "\">\n"
       << "<rect width=\"100%\" height=\"100%\" fill=\"white\"/>\n";
+  for (std::size_t i = 0; i < lines.size(); ++i) {
+    std::string esc;
+    for (char ch : lines[i]) {
+      if (ch == '<') esc += "&lt;";
+      else if (ch == '>') esc += "&gt;";
+      else if (ch == '&') esc += "&amp;";
+      else esc += ch;
+    }
+    out << "<text x=\"" << Num(kPad) << "\" y=\"" << Num(4.0 + (font + 4.0) * static_cast<double>(i) + font)
+        << "\" font-family=\"sans-serif\" font-size=\"" << Num(font) << "\">" << esc << "</text>\n";
+  }
+  out << "<g transform=\"translate(0 " << Num(band) << ")\">\n";
   // Obstacles.
   out << "<g id=\"obstacles\" fill=\"#555555\" stroke=\"#333333\" stroke-width=\"1\">\n";
   for (const Obstacle& ob : s.obstacles) {
@@ -149,18 +174,7 @@ std::string RenderSvg(const Scenario& s, const std::vector<TraceRow>& trace, con
       << Num(f.Y(s.start.y_m + 2 * robot.radius_m * std::sin(s.start.yaw_rad))) << "\" stroke=\"#2a6fdb\" stroke-width=\"2\"/>\n";
   out << "<circle id=\"goal\" cx=\"" << Num(f.X(s.goal.x_m)) << "\" cy=\"" << Num(f.Y(s.goal.y_m)) << "\" r=\""
       << Num(s.goal_tolerance_m * f.scale) << "\" fill=\"#2ca02c\" fill-opacity=\"0.4\" stroke=\"#2ca02c\"/>\n";
-  const std::string title = o.title.empty() ? s.name : o.title;
-  if (!title.empty()) {
-    std::string esc;
-    for (char ch : title) {
-      if (ch == '<') esc += "&lt;";
-      else if (ch == '>') esc += "&gt;";
-      else if (ch == '&') esc += "&amp;";
-      else esc += ch;
-    }
-    out << "<text x=\"8\" y=\"18\" font-family=\"sans-serif\" font-size=\"14\">" << esc
-        << " (trajectory: blue = tracking, red = avoidance)</text>\n";
-  }
+  out << "</g>\n";
   out << "</svg>\n";
   return out.str();
 }

@@ -3,6 +3,8 @@
 
 #include <gtest/gtest.h>
 
+#include <regex>
+
 #include <cmath>
 
 namespace flctune::sim {
@@ -50,6 +52,30 @@ TEST(Svg, DrawsScenarioAndTrajectory) {
   EXPECT_NE(svg.find("a&lt;b"), std::string::npos);     // title escaped
   o.fans = -1;
   EXPECT_THROW(RenderSvg(s, trace, RobotDef{}, SensorDef{}, o), std::invalid_argument);
+}
+
+TEST(Svg, TitleFitsTheImage) {
+  // A 2 m wide scene at 60 px/m (120 px + margins) with a long title: the
+  // title's font shrinks, or the canvas widens, so the text never passes the edge.
+  Scenario s;
+  s.name = "a-rather-long-scenario-name-that-used-to-be-clipped: collision after 12.3 s";
+  s.min_corner = {0, 0};
+  s.max_corner = {2, 2};
+  s.goal = {1.5, 1.5};
+  const std::string svg = RenderSvg(s, {}, RobotDef{}, SensorDef{}, SvgOptions{});
+  std::smatch w, text;
+  ASSERT_TRUE(std::regex_search(svg, w, std::regex("<svg [^>]*width=\"([0-9.]+)\"")));
+  const double width = std::stod(w[1]);
+  int lines = 0;
+  const std::regex re("<text x=\"([0-9.]+)\" y=\"[0-9.]+\" font-family=\"sans-serif\" font-size=\"([0-9.]+)\">([^<]*)</text>");
+  for (auto it = std::sregex_iterator(svg.begin(), svg.end(), re); it != std::sregex_iterator(); ++it) {
+    const double x = std::stod((*it)[1]), font = std::stod((*it)[2]);
+    const double estimate = 0.6 * font * static_cast<double>((*it)[3].length());  // 0.6 em: wide sans-serif glyphs
+    EXPECT_LE(x + estimate, width) << (*it)[3];
+    EXPECT_GE(font, 8.0);
+    ++lines;
+  }
+  EXPECT_EQ(lines, 2);  // the title and the colour key
 }
 
 }  // namespace

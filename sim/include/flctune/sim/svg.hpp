@@ -19,7 +19,7 @@ namespace flctune::sim {
 struct SvgOptions {
   double pixels_per_m = 60.0;  // scale; (0, 1000]
   int fans = 6;                // sensor fans along the trajectory; [0, 100]
-  std::string title;           // drawn top-left when not empty
+  std::string title;           // drawn with the colour key in a band above the map, in a font that fits its width
 };
 
 // A complete SVG document. `trace` may be empty (the scenario alone).
