@@ -782,7 +782,11 @@ namespace {
 std::optional<std::string> IecTermText(const Term& t) {
   const std::vector<double>& p = t.parameters;
   const double h = t.height;
-  auto points = [&](const std::vector<std::pair<double, double>>& xy) {
+  auto points = [&](std::vector<std::pair<double, double>> xy) {
+    // A vertical first or last edge (Trapezoid 0 0 2 3): the zero at its
+    // foot would extend beyond the point list, so it is left out.
+    if (xy.size() > 2 && xy[0].first == xy[1].first && xy[0].second == 0.0) xy.erase(xy.begin());
+    if (xy.size() > 2 && xy[xy.size() - 1].first == xy[xy.size() - 2].first && xy.back().second == 0.0) xy.pop_back();
     std::string out;
     for (std::size_t i = 0; i < xy.size(); ++i) {
       out += (i ? " " : "") + std::string("(") + FormatNumber(xy[i].first) + ", " + FormatNumber(xy[i].second * h) + ")";

@@ -5,6 +5,8 @@
 // hand-written example in the standard's own style.
 #include <gtest/gtest.h>
 
+#include <algorithm>
+
 #include <cstdio>
 
 #include <sstream>
@@ -250,14 +252,19 @@ TEST(FclIec, ExportReadsBackToTheSameEngine) {
     const auto inputs = Grid(e, 200);
     EXPECT_EQ(testing::MaxDifference(testing::EvaluateRows(back, inputs), testing::EvaluateRows(e, inputs)), 0.0);
     // Without our annotations (what another IEC tool sees) the point lists
-    // evaluate like the original terms.
+    // evaluate like the original terms on the ranges (beyond them a point
+    // list keeps its end degrees, where a Trapezoid 0 0 2 3 drops to 0).
     std::string plain;
     std::istringstream again(iec);
     for (std::string line; std::getline(again, line);) {
       if (line.find("//flctune term:") == std::string::npos) plain += line + "\n";
     }
     const Engine points = ReadFcl(plain, label + ".plain.fcl");
-    EXPECT_LE(testing::MaxDifference(testing::EvaluateRows(points, inputs), testing::EvaluateRows(e, inputs)), 1e-9);
+    std::vector<std::vector<double>> inside = inputs;
+    for (auto& row : inside) {
+      for (std::size_t i = 0; i < row.size(); ++i) row[i] = std::clamp(row[i], e.inputs[i].minimum, e.inputs[i].maximum);
+    }
+    EXPECT_LE(testing::MaxDifference(testing::EvaluateRows(points, inside), testing::EvaluateRows(e, inside)), 1e-9);
   }
   EXPECT_GE(written, 5);
   EXPECT_GE(refused, 1);
