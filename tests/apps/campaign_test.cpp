@@ -198,9 +198,12 @@ TEST(Tune, PlainProgressUnderAPipePrintsOneLinePerGeneration) {
     for (std::string line; std::getline(lines, line);) {
       if (line.rfind("generation ", 0) == 0) generations.push_back(line);
     }
-    ASSERT_EQ(generations.size(), 3u) << err;
-    EXPECT_EQ(generations[0].rfind("generation 1/3 ", 0), 0u) << generations[0];
-    EXPECT_EQ(generations[2].rfind("generation 3/3 ", 0), 0u) << generations[2];
+    // Generation 0 (the initial population) and 1..3.
+    ASSERT_EQ(generations.size(), 4u) << err;
+    for (int g = 0; g <= 3; ++g) {
+      EXPECT_EQ(generations[static_cast<std::size_t>(g)].rfind("generation " + std::to_string(g) + "/3 ", 0), 0u)
+          << generations[static_cast<std::size_t>(g)];
+    }
   }
   const fs::path quiet = TempRoot() / "progress_quiet";
   ASSERT_EQ(Tune(quiet, {"--set", "budget.generations=2", "--quiet"}), 0);

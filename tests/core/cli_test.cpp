@@ -11,6 +11,7 @@
 #include <filesystem>
 #include <fstream>
 #include <string>
+#include <vector>
 
 #include <nlohmann/json.hpp>
 
@@ -193,7 +194,7 @@ TEST(Cli, ExitCodes) {
   EXPECT_EQ(RunCli("--version").exit_code, 0);
   EXPECT_EQ(RunCli("export --help").exit_code, 0);
   // 2: usage errors (CLI11's own codes were 105..109).
-  for (const std::string args : {"", "no-such-command", "info", "info " + Quote(paper) + " extra",
+  for (const std::string& args : std::vector<std::string>{"", "no-such-command", "info", "info " + Quote(paper) + " extra",
                                  "info " + Quote(paper) + " --no-such-option", "export " + Quote(paper),
                                  "export " + Quote(paper) + " --format yaml", "eval " + Quote(paper),
                                  "compare " + Quote(paper) + " --scenarios room:count=1 --progress fancy",

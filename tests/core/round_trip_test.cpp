@@ -25,7 +25,7 @@ struct Format {
 const std::vector<Format>& Formats() {
   static const std::vector<Format> formats = {
       {"fis", WriteFis, ReadFis},
-      {"fcl", WriteFcl, ReadFcl},
+      {"fcl", [](const Engine& e) { return WriteFcl(e); }, ReadFcl},
       {"json", WriteJson, ReadJson},
   };
   return formats;
