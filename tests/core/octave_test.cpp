@@ -2,9 +2,10 @@
 // octave-fuzzy-logic-toolkit, installed by scripts/install-deps): readfis
 // loads the export of the paper controller and of every fuzzylite example
 // FIS can hold, and evalfis matches our evaluator (the one `flctune infer`
-// runs): on 1,000 random inputs within 1e-9 for Sugeno engines; on 100
-// random inputs (Octave's interpreted evalfis takes seconds per hundred
-// Mamdani rows) within 2 x output range / 100 for Mamdani ones, whose
+// runs): within 1e-9 for Sugeno engines (1,000 random inputs for the paper
+// controller, 200 for the other Sugeno examples: Octave's interpreted
+// evalfis takes ~45 s of CPU for the paper's 1,000), on 100 random inputs
+// within 2 x output range / 100 for Mamdani ones, whose
 // centroids are both sums over ~100 samples (fuzzylite: `resolution`
 // midpoints; evalfis: its default 101 points, the ends included).
 // Everything runs in ONE Octave process (its start-up is slow).
@@ -109,7 +110,9 @@ TEST(Octave, ReadfisLoadsOurExportsAndEvalfisMatches) {
     const std::string stem = std::to_string(cases.size());
     { std::ofstream(dir / (stem + ".fis")) << fis; }
     std::ofstream in(dir / (stem + ".in"));
-    for (int r = 0; r < (c.sugeno ? 1000 : 100); ++r) {
+    // Octave's evalfis is interpreted: ~45 s of CPU for the paper's 1,000 rows.
+    const int rows = label == "paper_handmade" ? 1000 : c.sugeno ? 200 : 100;
+    for (int r = 0; r < rows; ++r) {
       std::vector<double> row;
       for (const InputVariable& v : e.inputs) row.push_back(stream.Uniform(v.minimum, v.maximum));
       for (std::size_t i = 0; i < row.size(); ++i) in << (i ? " " : "") << Exact(row[i]);
