@@ -57,19 +57,21 @@ std::vector<double> NiceTicks(double lo, double hi, int target) {
   std::vector<double> ticks;
   if (!(hi > lo) || !std::isfinite(lo) || !std::isfinite(hi) || target < 1) return ticks;
   const double raw = (hi - lo) / target;
-  const double decade = std::pow(10.0, std::floor(std::log10(raw)));
-  double step = 10.0 * decade;
-  for (double m : {1.0, 2.0, 5.0}) {
-    if (m * decade >= raw) {
-      step = m * decade;
+  int e = static_cast<int>(std::floor(std::log10(raw)));
+  double m = 10.0;
+  for (double c : {1.0, 2.0, 5.0}) {
+    if (c * std::pow(10.0, e) >= raw) {
+      m = c;
       break;
     }
   }
-  // Integer multiples of the step, so 0.1 * 3 prints as 0.3, not 0.30000000000000004.
-  for (double k = std::ceil(lo / step - 1e-9); k * step <= hi + 1e-9 * step; k += 1.0) {
-    const double v = k * step;
-    ticks.push_back(std::fabs(v) < 1e-12 * step ? 0.0 : v);
-  }
+  if (m == 10.0) m = 1.0, ++e;
+  // A tick is (k m) x 10^e, divided rather than multiplied for e < 0 so that
+  // 3 x 0.1 prints as 0.3, not 0.30000000000000004.
+  const double scale = std::pow(10.0, std::abs(e));
+  auto value = [&](double k) { return e < 0 ? k * m / scale : k * m * scale; };
+  const double step = value(1.0);
+  for (double k = std::ceil(lo / step - 1e-9); value(k) <= hi + 1e-9 * step; k += 1.0) ticks.push_back(value(k) + 0.0);
   return ticks;
 }
 
@@ -87,7 +89,7 @@ std::string Axes(const Frame& f, const std::string& title, const std::string& xl
   o << "<text x=\"" << N(f.w / 2) << "\" y=\"18\" text-anchor=\"middle\" font-size=\"14\">" << Escape(title) << "</text>\n";
   o << "<rect x=\"" << N(f.left) << "\" y=\"" << N(f.top) << "\" width=\"" << N(f.w - f.left - f.right) << "\" height=\""
     << N(f.h - f.top - f.bottom) << "\" fill=\"none\" stroke=\"#444\"/>\n";
-  const std::vector<double> xt = NiceTicks(f.x0, f.x1, 5), yt = NiceTicks(f.y0, f.y1, 5);
+  const std::vector<double> xt = NiceTicks(f.x0, f.x1, 6), yt = NiceTicks(f.y0, f.y1, 6);
   for (double xv : xt) {
     const double step = xt.size() > 1 ? xt[1] - xt[0] : 1.0;
     o << "<text x=\"" << N(f.X(xv)) << "\" y=\"" << N(f.h - f.bottom + 15) << "\" text-anchor=\"middle\">"

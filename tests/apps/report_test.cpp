@@ -14,12 +14,14 @@ namespace {
 TEST(NiceTicks, RoundOneTwoFiveSteps) {
   // The axis: 0.263, 0.525 ... became 0.3, 0.4, 0.5.
   EXPECT_EQ(NiceTicks(0.25, 0.55, 5), (std::vector<double>{0.3, 0.4, 0.5}));
-  EXPECT_EQ(NiceTicks(0, 1.05, 5), (std::vector<double>{0, 0.2, 0.4, 0.6000000000000001, 0.8, 1}));
+  EXPECT_EQ(NiceTicks(0, 1.05, 5), (std::vector<double>{0, 0.5, 1}));
+  EXPECT_EQ(NiceTicks(0, 1.05, 6), (std::vector<double>{0, 0.2, 0.4, 0.6, 0.8, 1}));  // the membership plots
   EXPECT_EQ(NiceTicks(0, 40, 5), (std::vector<double>{0, 10, 20, 30, 40}));
-  EXPECT_EQ(NiceTicks(-3.2, 3.2, 5), (std::vector<double>{-3, -2, -1, 0, 1, 2, 3}));
-  EXPECT_EQ(NiceTicks(2.1, 2.9, 5), (std::vector<double>{2.2, 2.4, 2.6, 2.8000000000000003}));
+  EXPECT_EQ(NiceTicks(-3.2, 3.2, 5), (std::vector<double>{-2, 0, 2}));
+  EXPECT_EQ(NiceTicks(2.1, 2.9, 5), (std::vector<double>{2.2, 2.4, 2.6, 2.8}));
+  EXPECT_EQ(NiceTicks(1.2e-3, 9e-3, 4), (std::vector<double>{2e-3, 4e-3, 6e-3, 8e-3}));
   EXPECT_TRUE(NiceTicks(1, 1, 5).empty());
-  EXPECT_EQ(TickLabel(0.6000000000000001, 0.2), "0.6");
+  EXPECT_EQ(TickLabel(0.6, 0.2), "0.6");
   EXPECT_EQ(TickLabel(30, 10), "30");
   EXPECT_EQ(TickLabel(0.05, 0.05), "0.05");
 }

@@ -107,8 +107,12 @@ TEST(Octave, ReadfisLoadsOurExportsAndEvalfisMatches) {
         for (const Conclusion& k : r.consequent) c.compare = c.compare && k.hedges.empty();
       }
     }
+    // MATLAB's name of the algebraic sum, 'probor', is not in Octave's
+    // toolkit 0.4.6: readfis loads such a file, evalfis cannot run it.
+    if (fis.find("Method='probor'") != std::string::npos) c.compare = false;
     const std::string stem = std::to_string(cases.size());
     { std::ofstream(dir / (stem + ".fis")) << fis; }
+    if (!c.compare) std::ofstream(dir / (stem + ".skip")) << "readfis only\n";
     std::ofstream in(dir / (stem + ".in"));
     // Octave's evalfis is interpreted: ~45 s of CPU for the paper's 1,000 rows.
     const int rows = label == "paper_handmade" ? 1000 : c.sugeno ? 200 : 100;
@@ -132,7 +136,9 @@ TEST(Octave, ReadfisLoadsOurExportsAndEvalfisMatches) {
          << "  f = fullfile(d, sprintf('%d', k));\n"
          << "  try\n"
          << "    fis = readfis([f '.fis']);\n"
+         << "    fid = fopen([f '.loaded'], 'w'); fprintf(fid, '%s\\n', fis.type); fclose(fid);\n"
          << "    x = dlmread([f '.in'], ' ');\n"
+         << "    if exist([f '.skip'], 'file') == 2, continue; end\n"
          << "    y = evalfis(x, fis);\n"
          << "    fid = fopen([f '.out'], 'w'); fprintf(fid, [repmat('%.17g ', 1, columns(y)) '\\n'], y'); fclose(fid);\n"
          << "  catch err\n"
@@ -143,20 +149,22 @@ TEST(Octave, ReadfisLoadsOurExportsAndEvalfisMatches) {
   const std::string command = "cd " + dir.string() + " && octave-cli --no-gui --norc --quiet check.m > octave.log 2>&1";
   ASSERT_EQ(std::system(command.c_str()), 0) << testing::ReadText(dir / "octave.log");
 
-  int sugeno = 0, mamdani = 0;
+  int sugeno = 0, mamdani = 0, loaded = 0;
   for (std::size_t k = 0; k < cases.size(); ++k) {
     const Case& c = cases[k];
     SCOPED_TRACE(c.label);
     const fs::path err = dir / (std::to_string(k) + ".err");
     ASSERT_FALSE(fs::exists(err)) << "Octave: " << testing::ReadText(err) << "\n"
                                   << testing::ReadText(dir / (std::to_string(k) + ".fis"));
-    std::ifstream out(dir / (std::to_string(k) + ".out"));
-    ASSERT_TRUE(out.good()) << "no evalfis output";
+    ASSERT_TRUE(fs::exists(dir / (std::to_string(k) + ".loaded"))) << "readfis did not load it";
+    ++loaded;
     if (!c.compare) {
-      std::printf("  %-40s %-8s loaded by readfis; evalfis not compared (hedges Octave defines otherwise)\n",
+      std::printf("  %-40s %-8s loaded by readfis; evalfis not compared (hedges or 'probor' Octave lacks)\n",
                   c.label.c_str(), c.sugeno ? "sugeno" : "mamdani");
       continue;
     }
+    std::ifstream out(dir / (std::to_string(k) + ".out"));
+    ASSERT_TRUE(out.good()) << "no evalfis output";
     double worst = 0.0;
     int compared = 0, no_rule = 0;
     for (std::size_t r = 0; r < c.inputs.size(); ++r) {
@@ -180,8 +188,12 @@ TEST(Octave, ReadfisLoadsOurExportsAndEvalfisMatches) {
                 c.label.c_str(), c.sugeno ? "sugeno" : "mamdani", compared, no_rule, worst, c.tolerance);
   }
   for (const std::string& r : refused) std::printf("  refused: %s\n", r.c_str());
-  EXPECT_GE(sugeno, 3);
-  EXPECT_GE(mamdani, 3);
+  std::printf("  readfis loaded %d of %zu exports; evalfis compared on %d Sugeno and %d Mamdani engines\n", loaded,
+              cases.size(), sugeno, mamdani);
+  // Measured: 11 exports loaded; 6 Sugeno and 2 Mamdani engines compared.
+  EXPECT_EQ(loaded, static_cast<int>(cases.size()));
+  EXPECT_GE(sugeno, 5);
+  EXPECT_GE(mamdani, 2);
   fs::remove_all(dir);
 }
 

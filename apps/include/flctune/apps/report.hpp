@@ -41,7 +41,7 @@ std::string ConvergenceSvg(const std::vector<LogRow>& rows);
 // Axis ticks at round values: the multiples in [lo, hi] of the smallest step
 // of the form {1, 2, 5} x 10^k not below (hi - lo) / target, e.g. [0.25,
 // 0.55] with target 5 -> step 0.1: 0.3 0.4 0.5. Empty for hi <= lo or
-// non-finite bounds (the plots use target 5).
+// non-finite bounds (the plots use target 6).
 std::vector<double> NiceTicks(double lo, double hi, int target);
 // A tick value printed with the decimals its step needs (0.3, not 0.300).
 std::string TickLabel(double v, double step);
