@@ -157,7 +157,7 @@ void RunInfo(const InfoArgs& a) {
       out << "    " << ++i << ". " << core::FormatRule(e, r) << (r.enabled ? "" : "   (disabled)") << "\n";
     }
   }
-  const std::vector<std::string> problems = e.Validate();
+  const std::vector<std::string> problems = core::RuleSetProblems(e);
   if (problems.empty()) {
     out << "Validation: ok\n";
   } else {

@@ -149,14 +149,6 @@ std::vector<std::string> Engine::Validate() const {
     }
   }
 
-  // An engine without outputs or without rules evaluates, but to nothing
-  // (every output its default): refused, so such a file is never taken for
-  // a controller.
-  if (outputs.empty()) errors.push_back("the engine has no output variables (nothing to infer)");
-  std::size_t rule_count = 0;
-  for (const RuleBlock& block : rule_blocks) rule_count += block.rules.size();
-  if (rule_count == 0) errors.push_back("the engine has no rules (every output would only ever be its default value)");
-
   for (std::size_t b = 0; b < rule_blocks.size(); ++b) {
     const RuleBlock& block = rule_blocks[b];
     const std::string where = "rule block " + std::to_string(b + 1) + (block.name.empty() ? "" : " '" + block.name + "'");

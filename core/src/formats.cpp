@@ -94,4 +94,13 @@ std::string WriteRuleSet(const Engine& engine, RuleSetFormat format) {
   return std::string();
 }
 
+std::vector<std::string> RuleSetProblems(const Engine& engine) {
+  std::vector<std::string> problems = engine.Validate();
+  if (engine.outputs.empty()) problems.push_back("the engine has no output variables (nothing to infer)");
+  std::size_t rules = 0;
+  for (const RuleBlock& block : engine.rule_blocks) rules += block.rules.size();
+  if (rules == 0) problems.push_back("the engine has no rules (every output would only ever be its default value)");
+  return problems;
+}
+
 }  // namespace flctune::core

@@ -8,6 +8,7 @@
 #include <system_error>
 
 #include "flctune/core/error.hpp"
+#include "flctune/core/formats.hpp"
 #include "flctune/core/norms.hpp"
 
 namespace flctune::core::formats_detail {
@@ -595,7 +596,7 @@ std::string FormatRuleText(const Rule& rule, const Engine& engine, bool upper) {
 }
 
 void ValidateOrThrow(const Engine& engine, const std::string& source_name) {
-  std::vector<std::string> problems = engine.Validate();
+  std::vector<std::string> problems = RuleSetProblems(engine);
   if (problems.empty()) return;
   // Every problem at once, so a user fixes the file in one pass.
   std::string message = "invalid engine (" + std::to_string(problems.size()) + " problem" +

@@ -206,10 +206,10 @@ struct Engine {
   int FindInput(const std::string& variable_name) const;
   int FindOutput(const std::string& variable_name) const;
 
-  // Every configuration problem at once (empty when the engine can be evaluated): ranges, term
-  // parameters (count, NaN, order), references out of range, missing norms or defuzzifiers,
-  // duplicate names, no output variables, no rules at all. Each message names the variable,
-  // term, block or rule.
+  // Every configuration problem at once (empty when the engine can be
+  // evaluated): ranges, term parameters (count, NaN, order), references out
+  // of range, missing norms or defuzzifiers, duplicate names. Each message
+  // names the variable, term, block or rule.
   std::vector<std::string> Validate() const;
 };
 

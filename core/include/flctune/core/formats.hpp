@@ -11,6 +11,7 @@
 #include <cstdint>
 #include <optional>
 #include <string>
+#include <vector>
 #include <string_view>
 
 #include "flctune/core/engine.hpp"
@@ -48,5 +49,12 @@ std::string ReadTextFile(const std::string& path);
 
 // Writes `engine` in `format`.
 std::string WriteRuleSet(const Engine& engine, RuleSetFormat format);
+
+// What makes `engine` unusable as a rule set: Engine::Validate()'s problems,
+// plus "no output variables" and "no rules" (such an engine evaluates, to
+// nothing). Every reader refuses an engine with any of them (a ParseError
+// with line 0 listing them all), so an empty or output-less file is never
+// loaded as a controller; `flctune info` lists them.
+std::vector<std::string> RuleSetProblems(const Engine& engine);
 
 }  // namespace flctune::core
