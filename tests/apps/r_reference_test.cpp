@@ -5,6 +5,7 @@
 // absent.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -122,10 +123,12 @@ close(out)
   ASSERT_EQ(ref.size(), samples.size() + counts.size() + holm_input.size());
 
   std::size_t at = 0, exact = 0, with_ties_or_zeros = 0;
+  double worst = 0.0;
   for (const Sample& smp : samples) {
     const WilcoxonResult w = WilcoxonSignedRank(smp.x, smp.y);
     exact += w.exact;
     with_ties_or_zeros += w.ties || w.zeros_dropped > 0;
+    worst = std::max(worst, std::fabs(w.p_value - ref[at]));
     EXPECT_NEAR(w.p_value, ref[at], 1e-9) << "sample " << at << ": n = " << w.n << ", W+ = " << w.w_plus
                                           << ", exact " << w.exact;
     ++at;
@@ -133,10 +136,15 @@ close(out)
   // Both branches were exercised, with and without ties.
   EXPECT_GT(exact, 40u);
   EXPECT_GT(with_ties_or_zeros, 80u);
+  std::printf("  Wilcoxon: %zu samples, %zu exact, %zu with ties or zeros; max |ours - R| = %.3g\n", samples.size(),
+              exact, with_ties_or_zeros, worst);
+  worst = 0.0;
   for (const auto& [b, c] : counts) {
+    worst = std::max(worst, std::fabs(McNemarFromCounts(b, c).p_value - ref[at]));
     EXPECT_NEAR(McNemarFromCounts(b, c).p_value, ref[at], 1e-9) << "McNemar " << b << " / " << c;
     ++at;
   }
+  std::printf("  McNemar: %zu count pairs; max |ours - R| = %.3g\n", counts.size(), worst);
   const std::vector<double> holm = HolmAdjust(holm_input);
   for (std::size_t i = 0; i < holm.size(); ++i, ++at) EXPECT_NEAR(holm[i], ref[at], 1e-12) << "Holm " << i;
 }
