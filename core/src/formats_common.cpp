@@ -8,6 +8,7 @@
 #include <system_error>
 
 #include "flctune/core/error.hpp"
+#include "flctune/core/formats.hpp"
 #include "flctune/core/norms.hpp"
 
 namespace flctune::core::formats_detail {
@@ -316,6 +317,15 @@ Term MakeTerm(std::string name, TermKind kind, const std::vector<double>& values
   return t;
 }
 
+Term ParseTermText(std::string name, std::string_view text, int n_inputs) {
+  const std::vector<std::string> words = SplitWords(text);
+  const std::optional<TermKind> kind = words.empty() ? std::nullopt : TermKindFromName(words[0]);
+  if (!kind) throw std::invalid_argument("expected a term 'Kind parameters...', found " + Quote(text));
+  std::vector<double> values;
+  for (std::size_t i = 1; i < words.size(); ++i) values.push_back(ParseNumber(words[i]));
+  return MakeTerm(std::move(name), *kind, values, n_inputs);
+}
+
 std::vector<double> TermValuesWithHeight(const Term& t) {
   std::vector<double> v = t.parameters;
   if (t.height != 1.0 && t.kind != TermKind::kConstant && t.kind != TermKind::kLinear) v.push_back(t.height);
@@ -586,7 +596,7 @@ std::string FormatRuleText(const Rule& rule, const Engine& engine, bool upper) {
 }
 
 void ValidateOrThrow(const Engine& engine, const std::string& source_name) {
-  std::vector<std::string> problems = engine.Validate();
+  std::vector<std::string> problems = RuleSetProblems(engine);
   if (problems.empty()) return;
   // Every problem at once, so a user fixes the file in one pass.
   std::string message = "invalid engine (" + std::to_string(problems.size()) + " problem" +

@@ -19,7 +19,7 @@ namespace flctune::sim {
 struct SvgOptions {
   double pixels_per_m = 60.0;  // scale; (0, 1000]
   int fans = 6;                // sensor fans along the trajectory; [0, 100]
-  std::string title;           // drawn top-left when not empty
+  std::string title;           // drawn with the colour key in a band above the map, in a font that fits its width
   // Navigation-pipeline overlays (pipeline.hpp), each drawn when not empty:
   // the obstacle memory at the end (purple dots), the episode's first global
   // path (grey, dashed) and its last (green), and the carrot of every 15th
