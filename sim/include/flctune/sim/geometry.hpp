@@ -1,14 +1,13 @@
 // Analytic geometry of a scenario at one instant: ray casts and distances.
 //
 // Why analytic instead of b2World::RayCast: the sensor casts 20 rays per
-// control step against every obstacle; a brute-force min-reduction over
-// obstacles stored as a structure of arrays (circles, segments, boxes) is
-// several times faster than Box2D's tree query + virtual callback at the
-// obstacle counts of our scenarios, and it never sees the robot's own
-// fixture. Box2D stays the authority on contacts (bumpers, world.hpp).
+// control step; a min-reduction over obstacles stored as a structure of
+// arrays (circles, segments, boxes) is several times faster than Box2D's
+// tree query + virtual callback, and it never sees the robot's own fixture.
+// Box2D stays the authority on contacts (bumpers, world.hpp).
 //
 // Model
-//   RayScene scene(scenario);          // copies the shapes, once per episode
+//   RayScene scene(scenario);          // static part shared (StaticScene), movers copied
 //   scene.SetTime(t_s);                // moves the moving obstacles (ObstaclePath)
 //   t = scene.CastRay(origin, unit direction, max_t)   // first hit in [0, max_t] or +inf
 //   d = scene.Distance(point)          // signed distance to the nearest surface
@@ -18,13 +17,22 @@
 //   Ray vs box: slab test in the box frame (rotated boxes supported).
 //   Arithmetic is single precision (as Box2D's), so results carry ~1e-6 m
 //   of rounding at 10 m coordinates.
+//
+// Cost: the static obstacles are a StaticScene (static_scene.hpp): brute
+// force over all of them in small scenes, a uniform grid walked along the ray
+// in large ones (maps, BARN), so a cast costs what is near the ray, not the
+// whole map. The result is the same float either way. Moving obstacles are
+// always brute force (few, and they move). The static part comes from
+// Scenario::static_scene when its fingerprint matches, else it is built here.
 #pragma once
 
 #include <cstddef>
 #include <limits>
+#include <memory>
 #include <vector>
 
 #include "flctune/sim/scenario.hpp"
+#include "flctune/sim/static_scene.hpp"
 
 namespace flctune::sim {
 
@@ -70,24 +78,16 @@ class RayScene {
   // inside); +infinity for an empty scene.
   float Distance(float px, float py) const;
 
-  std::size_t obstacle_count() const { return circles_.size() + segments_.size() + boxes_.size(); }
+  std::size_t obstacle_count() const {
+    return (static_ ? static_->obstacles().size() : 0) + circles_.size() + boxes_.size();
+  }
+  // The static part (shared; null for a default-constructed scene).
+  const std::shared_ptr<const StaticScene>& static_scene() const { return static_; }
   // Centres of the moving obstacles at the last SetTime, in scenario order.
   const std::vector<Vec2>& moving_positions() const { return moving_now_; }
   // Thread safety: const members may be called concurrently; SetTime may not.
 
  private:
-  struct Circles {  // structure of arrays
-    std::vector<float> cx, cy, r;
-    std::size_t size() const { return cx.size(); }
-  };
-  struct Segments {
-    std::vector<float> ax, ay, ex, ey;  // start, end - start
-    std::size_t size() const { return ax.size(); }
-  };
-  struct Boxes {
-    std::vector<float> cx, cy, c, s, hw, hh;  // centre, cos/sin of yaw, half extents
-    std::size_t size() const { return cx.size(); }
-  };
   enum class Kind { kCircle, kBox };
   struct Moving {
     Kind kind;
@@ -95,9 +95,9 @@ class RayScene {
     ObstaclePath path;
   };
 
-  Circles circles_;
-  Segments segments_;
-  Boxes boxes_;
+  std::shared_ptr<const StaticScene> static_;
+  CircleArrays circles_;  // moving circles
+  BoxArrays boxes_;       // moving boxes
   std::vector<Moving> moving_;
   std::vector<Vec2> moving_now_;
 };

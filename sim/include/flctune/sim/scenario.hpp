@@ -7,10 +7,13 @@
 // Box2D world by the episode runner.
 #pragma once
 
+#include <memory>
 #include <string>
 #include <vector>
 
 namespace flctune::sim {
+
+class StaticScene;  // static_scene.hpp
 
 struct Vec2 {
   double x_m = 0.0;
@@ -59,6 +62,15 @@ struct Scenario {
   // robot's inflated radius on an occupancy grid (static obstacles); used for
   // the path ratio and the optimal time. Negative when not computed.
   double shortest_path_m = -1.0;
+
+  // Optional cache: the static obstacles prepared for ray casts, distances
+  // and region queries (a uniform grid on large maps), shared read-only by
+  // every copy of this scenario, every episode and every thread.
+  // LoadScenarioSet fills it for large scenes (ShareStaticScenes,
+  // static_scene.hpp), once per distinct map. A World uses it only when its
+  // fingerprint matches `obstacles`, so editing the obstacles afterwards is
+  // safe (the World then builds its own); null: each World builds its own.
+  std::shared_ptr<const StaticScene> static_scene;
 };
 
 }  // namespace flctune::sim
