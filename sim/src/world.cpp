@@ -2,6 +2,7 @@
 
 #include <box2d/box2d.h>
 
+#include <algorithm>
 #include <cmath>
 #include <mutex>
 #include <sstream>
@@ -34,6 +35,45 @@ void InitializeBox2DOnce() {
   });
 }
 
+// One obstacle as a fixture of `body`, centred at `centre` with `angle`
+// (the obstacle's own pose for the static body, zero for a kinematic one).
+void AddFixture(b2Body* body, const Obstacle& o, const b2Vec2& centre, float angle) {
+  switch (o.shape) {
+    case Obstacle::Shape::kCircle: {
+      b2CircleShape c;
+      c.m_radius = static_cast<float>(o.radius_m);
+      c.m_p = centre;
+      body->CreateFixture(&c, 0.0f);
+      break;
+    }
+    case Obstacle::Shape::kBox: {
+      b2PolygonShape p;
+      p.SetAsBox(static_cast<float>(std::max(o.half_width_m, 0.005)), static_cast<float>(std::max(o.half_height_m, 0.005)),
+                 centre, angle);
+      body->CreateFixture(&p, 0.0f);
+      break;
+    }
+    case Obstacle::Shape::kSegment: {
+      const b2Vec2 a(static_cast<float>(o.a.x_m), static_cast<float>(o.a.y_m));
+      const b2Vec2 b(static_cast<float>(o.b.x_m), static_cast<float>(o.b.y_m));
+      if (b2DistanceSquared(a, b) < 1e-8f) break;  // degenerate: no Box2D edge
+      b2EdgeShape e;
+      e.SetTwoSided(a, b);
+      body->CreateFixture(&e, 0.0f);
+      break;
+    }
+  }
+}
+
+void AddStaticFixture(b2Body* ground, const Obstacle& o) {
+  AddFixture(ground, o, b2Vec2(static_cast<float>(o.pose.x_m), static_cast<float>(o.pose.y_m)),
+             static_cast<float>(o.pose.yaw_rad));
+}
+
+// Lazy static fixtures: re-query once a robot has moved this far [m] from
+// the centre of its last query (the query box grows by the same amount).
+constexpr double kRequery_m = 0.5;
+
 }  // namespace
 
 std::optional<std::string> Validate(const WorldDef& d) {
@@ -46,6 +86,9 @@ std::optional<std::string> Validate(const WorldDef& d) {
     os << "WorldDef::position_iterations = " << d.position_iterations << "; must be in [1, 100]";
   } else if (!(d.contact_gate_m <= 10.0)) {
     os << "WorldDef::contact_gate_m = " << d.contact_gate_m << "; must be <= 10 (<= 0: always step Box2D)";
+  } else if (!(d.static_fixture_reach_m <= 0.0 || (d.static_fixture_reach_m >= 1.0 && d.static_fixture_reach_m <= 100.0))) {
+    os << "WorldDef::static_fixture_reach_m = " << d.static_fixture_reach_m
+       << "; must be in [1, 100] (<= 0: every static fixture at construction)";
   } else {
     return std::nullopt;
   }
@@ -61,6 +104,8 @@ struct World::Impl {
     Twist twist;
     std::uint16_t generation = 0;
     bool alive = false;
+    bool statics_queried = false;  // lazy fixtures: statics_at is valid
+    Pose2 statics_at;              // centre of the last static-fixture query
   };
   struct Mover {
     b2Body* body = nullptr;  // owned by the b2World
@@ -75,6 +120,33 @@ struct World::Impl {
   double time_s = 0.0;
   long long steps = 0;
   bool box2d_stale = false;  // bodies not at their exact poses (steps were skipped)
+  // Lazy static fixtures (large scenes): the static body, which static
+  // obstacles (StaticScene ids) are fixtures already, and a query buffer.
+  bool lazy_statics = false;
+  b2Body* ground = nullptr;
+  std::vector<std::uint8_t> static_added;
+  std::vector<std::uint32_t> query_ids;
+
+  // Makes fixtures of the static obstacles near each robot (see WorldDef).
+  void AddStaticsNearRobots() {
+    const StaticScene& statics = *scene.static_scene();
+    for (Robot& r : robots) {
+      if (!r.alive) continue;
+      if (r.statics_queried && std::hypot(r.pose.x_m - r.statics_at.x_m, r.pose.y_m - r.statics_at.y_m) <= kRequery_m) {
+        continue;
+      }
+      const double half = r.def.radius_m + def.static_fixture_reach_m + kRequery_m;
+      query_ids.clear();
+      statics.Query(r.pose.x_m - half, r.pose.y_m - half, r.pose.x_m + half, r.pose.y_m + half, &query_ids);
+      for (std::uint32_t id : query_ids) {
+        if (static_added[id]) continue;
+        static_added[id] = 1;
+        AddStaticFixture(ground, statics.obstacles()[id]);
+      }
+      r.statics_queried = true;
+      r.statics_at = r.pose;
+    }
+  }
 
   Robot& Get(RobotId id) {
     if (!IsValid(id)) throw std::invalid_argument("World: stale or null RobotId");
@@ -99,46 +171,23 @@ World::World(const Scenario& scenario, const WorldDef& def) : impl_(std::make_un
   b2BodyDef ground_def;
   ground_def.type = b2_staticBody;
   b2Body* ground = w.CreateBody(&ground_def);
+  impl_->ground = ground;
+  const StaticScene& statics = *impl_->scene.static_scene();
+  impl_->lazy_statics = statics.has_grid() && def.static_fixture_reach_m > 0.0;
+  if (impl_->lazy_statics) impl_->static_added.assign(statics.obstacles().size(), 0);
   for (const Obstacle& o : scenario.obstacles) {
     const bool moving = o.moving() && o.shape != Obstacle::Shape::kSegment;
-    b2Body* body = ground;
-    b2Vec2 centre(static_cast<float>(o.pose.x_m), static_cast<float>(o.pose.y_m));
-    float angle = static_cast<float>(o.pose.yaw_rad);
-    if (moving) {
-      b2BodyDef kd;
-      kd.type = b2_kinematicBody;
-      kd.position.Set(static_cast<float>(o.waypoints.front().x_m), static_cast<float>(o.waypoints.front().y_m));
-      kd.angle = angle;
-      body = w.CreateBody(&kd);
-      impl_->movers.push_back({body, ObstaclePath(o)});
-      centre.SetZero();
-      angle = 0.0f;
+    if (!moving) {
+      if (!impl_->lazy_statics) AddStaticFixture(ground, o);
+      continue;
     }
-    switch (o.shape) {
-      case Obstacle::Shape::kCircle: {
-        b2CircleShape c;
-        c.m_radius = static_cast<float>(o.radius_m);
-        c.m_p = centre;
-        body->CreateFixture(&c, 0.0f);
-        break;
-      }
-      case Obstacle::Shape::kBox: {
-        b2PolygonShape p;
-        p.SetAsBox(static_cast<float>(std::max(o.half_width_m, 0.005)), static_cast<float>(std::max(o.half_height_m, 0.005)),
-                   centre, angle);
-        body->CreateFixture(&p, 0.0f);
-        break;
-      }
-      case Obstacle::Shape::kSegment: {
-        const b2Vec2 a(static_cast<float>(o.a.x_m), static_cast<float>(o.a.y_m));
-        const b2Vec2 b(static_cast<float>(o.b.x_m), static_cast<float>(o.b.y_m));
-        if (b2DistanceSquared(a, b) < 1e-8f) break;  // degenerate: no Box2D edge
-        b2EdgeShape e;
-        e.SetTwoSided(a, b);
-        body->CreateFixture(&e, 0.0f);
-        break;
-      }
-    }
+    b2BodyDef kd;
+    kd.type = b2_kinematicBody;
+    kd.position.Set(static_cast<float>(o.waypoints.front().x_m), static_cast<float>(o.waypoints.front().y_m));
+    kd.angle = static_cast<float>(o.pose.yaw_rad);
+    b2Body* body = w.CreateBody(&kd);
+    impl_->movers.push_back({body, ObstaclePath(o)});
+    AddFixture(body, o, b2Vec2(0.0f, 0.0f), 0.0f);
   }
 }
 
@@ -221,6 +270,7 @@ void World::Step(double dt_s) {
     }
     m.box2d_stale = false;
   }
+  if (near && m.lazy_statics) m.AddStaticsNearRobots();
   for (Impl::Robot& r : m.robots) {
     if (!r.alive) continue;
     r.twist = StepDrive(r.twist, r.command, r.def, dt_s);
@@ -260,6 +310,12 @@ bool World::HasContact(RobotId id) const {
 
 Pose2 World::GetPose(RobotId id) const { return impl_->Get(id).pose; }
 Twist World::GetTwist(RobotId id) const { return impl_->Get(id).twist; }
+
+std::size_t World::static_fixture_count() const {
+  const Impl& m = *impl_;
+  if (!m.lazy_statics) return m.scene.static_scene()->obstacles().size();
+  return static_cast<std::size_t>(std::count(m.static_added.begin(), m.static_added.end(), std::uint8_t{1}));
+}
 
 double World::time_s() const { return impl_->time_s; }
 const RayScene& World::scene() const { return impl_->scene; }

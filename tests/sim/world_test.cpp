@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <random>
 
 namespace flctune::sim {
 namespace {
@@ -157,6 +158,64 @@ TEST(World, ContactGateChangesNothing) {
   const int d = FirstContactStep(s, {-1.0, 0.0, 0.0}, {0.0, 0.0}, 0.1);
   ASSERT_GE(c, 0);
   EXPECT_EQ(c, d);
+}
+
+
+// Large scenes create static fixtures only near the robot. The bumper must
+// fire at exactly the same step as with every fixture created up front, for
+// wandering robots in a dense field of 700 boxes and cylinders, with and
+// without the contact gate.
+TEST(World, LazyStaticFixturesChangeNothing) {
+  std::mt19937 rng(17);
+  std::uniform_real_distribution<double> unit(0.0, 1.0);
+  Scenario s;
+  for (int i = 0; i < 700; ++i) {
+    Obstacle o;
+    o.shape = i % 3 ? Obstacle::Shape::kBox : Obstacle::Shape::kCircle;
+    o.pose = {30.0 * unit(rng), 30.0 * unit(rng), 3.0 * unit(rng)};
+    o.half_width_m = 0.05 + 0.4 * unit(rng);
+    o.half_height_m = i % 7 ? 0.05 + 0.3 * unit(rng) : 1.5;
+    o.radius_m = 0.05 + 0.3 * unit(rng);
+    s.obstacles.push_back(o);
+  }
+  const RayScene probe(s);
+  ASSERT_TRUE(probe.static_scene()->has_grid());
+  int contacts = 0, runs = 0;
+  std::size_t most_fixtures = 0;
+  for (int k = 0; k < 250; ++k) {
+    Pose2 start{30.0 * unit(rng), 30.0 * unit(rng), 6.3 * unit(rng)};
+    if (probe.Distance(static_cast<float>(start.x_m), static_cast<float>(start.y_m)) < 0.3f) continue;
+    std::vector<Twist> commands;
+    for (int c = 0; c < 20; ++c) commands.push_back({0.7 * unit(rng), 3.0 * (unit(rng) - 0.5)});
+    const double gate = k % 2 ? 0.1 : 0.0;
+    int first[2] = {-1, -1};
+    for (int lazy = 0; lazy < 2; ++lazy) {
+      WorldDef d;
+      d.contact_gate_m = gate;
+      d.static_fixture_reach_m = lazy ? 1.0 : 0.0;
+      World world(s, d);
+      const RobotId id = world.CreateRobot(RobotDef{}, start);
+      for (int i = 0; i < 1200 && first[lazy] < 0; ++i) {
+        if (i % 60 == 0) world.SetCommand(id, commands[static_cast<std::size_t>(i / 60)]);
+        world.Step(kH);
+        if (world.HasContact(id)) first[lazy] = i;
+      }
+      if (lazy) {
+        most_fixtures = std::max(most_fixtures, world.static_fixture_count());
+      } else {
+        EXPECT_EQ(world.static_fixture_count(), s.obstacles.size());
+      }
+    }
+    ++runs;
+    contacts += first[0] >= 0;
+    EXPECT_EQ(first[0], first[1]) << "run " << k << " from (" << start.x_m << ", " << start.y_m << ")";
+  }
+  EXPECT_GT(runs, 80);
+  EXPECT_GT(contacts, runs / 2) << "most wandering robots should hit something";
+  EXPECT_LT(most_fixtures, s.obstacles.size() / 3) << "only obstacles near the robot become fixtures";
+  WorldDef bad;
+  bad.static_fixture_reach_m = 0.5;  // Box2D could pair with an obstacle not yet created
+  EXPECT_TRUE(Validate(bad).has_value());
 }
 
 }  // namespace

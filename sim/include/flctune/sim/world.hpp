@@ -27,6 +27,17 @@
 // exactly. The analytic RayScene (geometry.hpp) is kept at the same time and
 // used for rays and clearances.
 //
+// Large scenes (the static scene has a grid: maps, BARN; static_scene.hpp):
+// static fixtures are created lazily, only near a robot
+// (WorldDef::static_fixture_reach_m), so a World on a 5,000-box map holds the
+// few dozen fixtures the robot came close to, not the map. Contacts are the
+// same: Box2D pairs a robot with a static fixture only when their fattened
+// tree AABBs overlap, and those reach < 0.7 m beyond the robot's bounding box
+// (b2_aabbExtension 0.1 m for both, the robot's tree box kept up to 4 x that
+// larger, plus 4 x one step's motion), so every fixture that could pair is
+// already there (test World.LazyStaticFixturesChangeNothing). Static
+// fixtures never collide with kinematic movers, so movers need none.
+//
 // Thread safety: a World is used by one thread at a time; different Worlds
 // may step concurrently (Box2D's lazily built contact table is initialised
 // once, single-threaded, by the first World constructed).
@@ -60,6 +71,12 @@ struct WorldDef {
   // the defaults). <= 0: step Box2D every time.
   // [0, 10] or <= 0.
   double contact_gate_m = 0.1;
+  // Large scenes only (see above): when Box2D is about to step, the static
+  // obstacles whose bounding boxes come within static_fixture_reach_m [m] of
+  // a robot's are made fixtures (re-checked after the robot moved 0.5 m).
+  // >= 1 keeps contacts exact (Box2D pairs within 0.7 m); <= 0: every
+  // static fixture at construction, as in small scenes. [1, 100] or <= 0.
+  double static_fixture_reach_m = 1.0;
 };
 
 // "WorldDef::physics_dt_s = 0; must be in (0, 0.1]" for the first bad field, or nullopt.
@@ -99,6 +116,10 @@ class World {
   Twist GetTwist(RobotId id) const;    // actual velocities after the drive model
   // True when the robot touched an obstacle during the last Step (bumper).
   bool HasContact(RobotId id) const;
+
+  // Static obstacles that are Box2D fixtures now (all of them in small
+  // scenes; in large ones only those a robot came near).
+  std::size_t static_fixture_count() const;
 
   double time_s() const;
   // Analytic geometry at time_s() (moving obstacles placed).
