@@ -10,6 +10,7 @@
 #include <fstream>
 #include <limits>
 #include <map>
+#include <memory>
 #include <set>
 #include <sstream>
 
@@ -18,6 +19,7 @@
 #include "flctune/sim/grid.hpp"
 #include "flctune/sim/map_import.hpp"
 #include "flctune/sim/sdf_import.hpp"
+#include "flctune/sim/static_scene.hpp"
 
 namespace flctune::sim {
 namespace {
@@ -437,7 +439,12 @@ void LoadSdf(Params& p, const LoadOptions& lo, const std::string& base_dir, std:
   out->push_back(std::move(sc));
 }
 
-void LoadMap(Params& p, const LoadOptions& lo, const std::string& base_dir, std::vector<Scenario>* out) {
+// Maps imported so far in one LoadScenarioSet call, by (file, unknown policy):
+// each map is read and merged into boxes once, however many entries use it.
+using MapCache = std::map<std::pair<std::string, bool>, std::shared_ptr<const ImportedMap>>;
+
+void LoadMap(Params& p, const LoadOptions& lo, const std::string& base_dir, MapCache* maps,
+             std::vector<Scenario>* out) {
   std::string path, name;
   if (!p.String("path", &path)) p.Fail(p.line(), "map needs a path to a map_server YAML file");
   Pose2 start;
@@ -451,14 +458,15 @@ void LoadMap(Params& p, const LoadOptions& lo, const std::string& base_dir, std:
   p.String("name", &name);
   p.Finish();
   const std::string resolved = Resolve(path, base_dir);
-  ImportedMap m = ImportMap(resolved, mo);
+  std::shared_ptr<const ImportedMap>& m = (*maps)[{resolved, mo.unknown_is_occupied}];
+  if (m == nullptr) m = std::make_shared<const ImportedMap>(ImportMap(resolved, mo));
   sc.name = name.empty() ? "map/" + fs::path(resolved).stem().string() : name;
   sc.source = resolved;
   sc.start = start;
   sc.goal = goal;
-  sc.obstacles = std::move(m.obstacles);
-  sc.min_corner = m.min_corner;
-  sc.max_corner = m.max_corner;
+  sc.obstacles = m->obstacles;
+  sc.min_corner = m->min_corner;
+  sc.max_corner = m->max_corner;
   Finalise(p, lo, sc);
   out->push_back(std::move(sc));
 }
@@ -619,12 +627,14 @@ std::vector<Scenario> LoadShorthand(const std::string& spec, const std::string& 
     p.Add(key, v);
   }
   std::vector<Scenario> out;
+  MapCache maps;
   if (kind == "room") LoadGenerated<RoomOptions>(p, lo, ReadRoom, GenerateRoom, &out);
   else if (kind == "corridor") LoadGenerated<CorridorOptions>(p, lo, ReadCorridor, GenerateCorridor, &out);
   else if (kind == "dynamic") LoadGenerated<DynamicOptions>(p, lo, ReadDynamic, GenerateDynamic, &out);
   else if (kind == "barn") LoadBarn(p, lo, lo.base_dir, &out);
   else if (kind == "sdf") LoadSdf(p, lo, lo.base_dir, &out);
-  else LoadMap(p, lo, lo.base_dir, &out);
+  else LoadMap(p, lo, lo.base_dir, &maps, &out);
+  ShareStaticScenes(&out);
   return out;
 }
 
@@ -676,6 +686,7 @@ std::vector<Scenario> ParseScenarioSetToml(const std::string& text, const std::s
   }
   std::stable_sort(entries.begin(), entries.end(), [](const Entry& a, const Entry& b) { return a.line < b.line; });
   std::vector<Scenario> out;
+  MapCache maps;
   int explicit_count = 0;
   for (const Entry& e : entries) {
     if (e.kind == "scenario") {
@@ -688,9 +699,10 @@ std::vector<Scenario> ParseScenarioSetToml(const std::string& text, const std::s
     else if (e.kind == "dynamic") LoadGenerated<DynamicOptions>(p, lo, ReadDynamic, GenerateDynamic, &out);
     else if (e.kind == "barn") LoadBarn(p, lo, base_dir, &out);
     else if (e.kind == "sdf") LoadSdf(p, lo, base_dir, &out);
-    else LoadMap(p, lo, base_dir, &out);
+    else LoadMap(p, lo, base_dir, &maps, &out);
   }
   if (out.empty()) throw ParseError(file, 0, "the set defines no scenario (add [[room]], [[barn]], [[scenario]], ...)");
+  ShareStaticScenes(&out);  // one grid per distinct large map, shared by its scenarios and every thread
   return out;
 }
 
