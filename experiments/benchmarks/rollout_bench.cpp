@@ -1,8 +1,12 @@
 // flctune-bench rollout [--json] [--repeats N] [--scenarios N (default 32)] [--controller FLL]
+//                       [--map-dir DIR]
 //
 // Real-time factor (simulated seconds per wall-clock second) of the
 // simulator on the scene room-50: a 10 x 10 m room, 50 static obstacles
-// (boxes and cylinders, the room generator's mix) and 4 walls, seeds 0..N-1.
+// (boxes and cylinders, the room generator's mix) and 4 walls, seeds 0..N-1;
+// and on a large map: a generated 50 x 50 m office floor (office_map.hpp,
+// ~5,000 boxes after import), loaded through LoadScenarioSet like a shared
+// map (imported once, one StaticScene shared by its 16 tasks).
 //   rtf_bare   the bare loop, one core: per control step 20 noisy depth rays
 //              (sectors included) + 2 Box2D steps with the drive model, a
 //              constant command (an arc), no controller, no metrics; up to
@@ -17,6 +21,12 @@
 //              arithmetic loop, measured alongside: the machine's share now.
 //   cpu_2_threads_over_1 = process CPU time of that batch with 2 threads over
 //              1 thread: the parallel overhead, measurable even on a loaded machine.
+//   rtf_map_large  whole episodes, one core, the same controller, on the
+//              office floor's 16 tasks (corridors, turns, room to corridor).
+//   map_over_room  rtf_map_large / rtf_full, each repeat's ratio of its own
+//              two measurements (same process, same minute), then the median.
+//   --map-dir DIR keeps the generated office.pgm/.yaml and office_set.toml
+//              there (for flctune eval); default: a temporary folder, removed.
 // Each figure is the median over --repeats runs (default 5).
 // The single-core RTFs divide by this thread's CPU time (CLOCK_THREAD_CPUTIME_ID),
 // not wall time: the shared 2-core machine often runs > 10 processes, and
@@ -36,16 +46,20 @@
 #include <vector>
 #include <ctime>
 #include <cstdlib>
+#include <filesystem>
 #include <unistd.h>
 
 #include <nlohmann/json.hpp>
 
 #include "bench.hpp"
+#include "office_map.hpp"
 #include "flctune/core/fll.hpp"
 #include "flctune/core/navigation.hpp"
 #include "flctune/sim/episode.hpp"
 #include "flctune/sim/fuzzy_controller.hpp"
 #include "flctune/sim/generators.hpp"
+#include "flctune/sim/scenario_set.hpp"
+#include "flctune/sim/static_scene.hpp"
 #include "flctune/sim/world.hpp"
 
 namespace flctune::bench {
@@ -151,14 +165,16 @@ int RunRollout(const Args& args) {
   bool json = false;
   int repeats = 5, scene_count = 32;  // 128 episodes per scaling batch: a campaign generation runs hundreds
   std::string controller_path = "configs/controllers/paper_handmade.fll";
+  std::string map_dir;
   for (std::size_t i = 0; i < args.size(); ++i) {
     if (args[i] == "--json") json = true;
     else if (args[i] == "--repeats" && i + 1 < args.size()) repeats = std::max(1, std::stoi(args[++i]));
     else if (args[i] == "--scenarios" && i + 1 < args.size()) scene_count = std::max(2, std::stoi(args[++i]));
     else if (args[i] == "--controller" && i + 1 < args.size()) controller_path = args[++i];
+    else if (args[i] == "--map-dir" && i + 1 < args.size()) map_dir = args[++i];
     else {
       std::cerr << "flctune-bench rollout: unknown argument '" << args[i]
-                << "' (--json, --repeats N, --scenarios N, --controller FLL)\n";
+                << "' (--json, --repeats N, --scenarios N, --controller FLL, --map-dir DIR)\n";
       return 2;
     }
   }
@@ -175,6 +191,24 @@ int RunRollout(const Args& args) {
   std::vector<sim::Scenario> scenes;
   for (int i = 0; i < scene_count; ++i) scenes.push_back(sim::GenerateRoom(room, 50, static_cast<std::uint64_t>(i)));
 
+  // The large map: written, then loaded as a shared map would be.
+  const bool temporary_map = map_dir.empty();
+  if (temporary_map) {
+    char templ[] = "/tmp/flctune-bench-office-XXXXXX";
+    if (::mkdtemp(templ) == nullptr) {
+      std::cerr << "flctune-bench rollout: cannot create a temporary folder\n";
+      return 2;
+    }
+    map_dir = templ;
+  }
+  std::filesystem::create_directories(map_dir);
+  const OfficeMap office = WriteOfficeMap(map_dir);
+  const auto load0 = Clock::now();
+  const std::vector<sim::Scenario> map_scenes = sim::LoadScenarioSet(office.set_path);
+  const double map_load_s = std::chrono::duration<double>(Clock::now() - load0).count();
+  if (temporary_map) std::filesystem::remove_all(map_dir);
+  const sim::StaticScene& map_static = *map_scenes.front().static_scene;
+
   const sim::RobotDef robot;
   const sim::SensorDef sensor;
   auto nav = std::make_shared<const core::NavigationController>(core::ReadFll(text, path),
@@ -183,9 +217,11 @@ int RunRollout(const Args& args) {
   { sim::World warmup(scenes[0]); }  // Box2D's one-time initialisation outside the timings
 
   const double load = LoadAverage();
-  std::vector<double> bare, full, speedup, bare_wall, full_wall, cpu_ratio, control;
+  std::vector<double> bare, full, speedup, bare_wall, full_wall, cpu_ratio, control, map_rtf, map_ratio;
   double checksum = 0.0;
   std::size_t successes = 0, collisions = 0, timeouts = 0;
+  std::size_t map_success = 0, map_collision = 0, map_timeout = 0;
+  double map_sim_s = 0.0;
   for (int rep = 0; rep < repeats; ++rep) {
     // (a) bare loop
     auto t0 = Clock::now();
@@ -196,25 +232,39 @@ int RunRollout(const Args& args) {
     bare.push_back(sim_s / (ThreadCpuSeconds() - c0));
     bare_wall.push_back(sim_s / wall);
 
+    // Full episodes on `set`, one core; outcomes counted in the first repeat.
+    const auto run_full = [&](const std::vector<sim::Scenario>& set, std::size_t* success, std::size_t* collision,
+                              std::size_t* timeout) {
+      double simulated = 0.0;
+      for (std::size_t i = 0; i < set.size(); ++i) {
+        std::unique_ptr<sim::Controller> c = factory();
+        sim::EpisodeOptions eo;
+        eo.noise_key = i;
+        const sim::EpisodeResult r = sim::RunEpisode(set[i], robot, sensor, *c, eo);
+        simulated += r.time_s;
+        if (rep == 0) {
+          *success += r.outcome == sim::Outcome::kSuccess;
+          *collision += r.outcome == sim::Outcome::kCollision;
+          *timeout += r.outcome == sim::Outcome::kTimeout;
+        }
+      }
+      return simulated;
+    };
+
     // (b) full episodes, one core
     t0 = Clock::now();
     c0 = ThreadCpuSeconds();
-    sim_s = 0.0;
-    for (std::size_t i = 0; i < scenes.size(); ++i) {
-      std::unique_ptr<sim::Controller> c = factory();
-      sim::EpisodeOptions eo;
-      eo.noise_key = i;
-      const sim::EpisodeResult r = sim::RunEpisode(scenes[i], robot, sensor, *c, eo);
-      sim_s += r.time_s;
-      if (rep == 0) {
-        successes += r.outcome == sim::Outcome::kSuccess;
-        collisions += r.outcome == sim::Outcome::kCollision;
-        timeouts += r.outcome == sim::Outcome::kTimeout;
-      }
-    }
+    sim_s = run_full(scenes, &successes, &collisions, &timeouts);
     wall = std::chrono::duration<double>(Clock::now() - t0).count();
     full.push_back(sim_s / (ThreadCpuSeconds() - c0));
     full_wall.push_back(sim_s / wall);
+
+    // (c) full episodes on the large map, one core, right after (b)
+    c0 = ThreadCpuSeconds();
+    sim_s = run_full(map_scenes, &map_success, &map_collision, &map_timeout);
+    map_sim_s = sim_s;
+    map_rtf.push_back(sim_s / (ThreadCpuSeconds() - c0));
+    map_ratio.push_back(map_rtf.back() / full.back());
 
     // 2-thread scaling of a batch (the scenes, 4 times: enough work to balance)
     const std::vector<sim::ControllerFactory> controllers(4, factory);
@@ -260,6 +310,18 @@ int RunRollout(const Args& args) {
     j["episodes_success"] = successes;
     j["episodes_collision"] = collisions;
     j["episodes_timeout"] = timeouts;
+    j["map"] = "office-50x50 (generated, office_map.hpp)";
+    j["map_boxes"] = map_static.obstacles().size();
+    j["map_tasks"] = map_scenes.size();
+    j["map_grid_cell_m"] = map_static.cell_m();
+    j["map_static_scene_mib"] = static_cast<double>(map_static.memory_bytes()) / (1024.0 * 1024.0);
+    j["map_load_s"] = map_load_s;
+    j["map_sim_s"] = map_sim_s;
+    j["rtf_map_large"] = Median(map_rtf);
+    j["map_over_room"] = Median(map_ratio);
+    j["map_episodes_success"] = map_success;
+    j["map_episodes_collision"] = map_collision;
+    j["map_episodes_timeout"] = map_timeout;
     std::cout << j.dump(2) << "\n";
   } else {
     std::printf("rollout on room-50 (%d scenes, median of %d repeats)\n", scene_count, repeats);
@@ -272,6 +334,15 @@ int RunRollout(const Args& args) {
     std::printf("  wall-time RTFs     %10.0f bare, %.0f full\n", Median(bare_wall), Median(full_wall));
     std::printf("  paper controller outcomes (rep 1): %zu success, %zu collision, %zu timeout\n", successes,
                 collisions, timeouts);
+    std::printf("large map: office 50 x 50 m, %zu boxes, %zu tasks, grid cell %.2f m, static scene %.2f MiB, "
+                "loaded in %.2f s\n",
+                map_static.obstacles().size(), map_scenes.size(), map_static.cell_m(),
+                static_cast<double>(map_static.memory_bytes()) / (1024.0 * 1024.0), map_load_s);
+    std::printf("  rtf_map_large      %10.0f   (CPU time of this thread; %.0f s simulated per repeat)\n",
+                Median(map_rtf), map_sim_s);
+    std::printf("  map_over_room      %10.3f   (target >= 0.8)\n", Median(map_ratio));
+    std::printf("  outcomes (rep 1): %zu success, %zu collision, %zu timeout\n", map_success, map_collision,
+                map_timeout);
   }
   return checksum < 0 ? 1 : 0;
 }
