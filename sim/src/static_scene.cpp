@@ -38,16 +38,17 @@ Aabb BoundsOf(const Obstacle& o) {
           std::max(o.a.y_m, o.b.y_m)};
 }
 
-// FNV-1a over the bytes of the doubles that define a static obstacle.
+// A 64-bit hash of the doubles that define the static obstacles: each
+// value's bits are mixed (splitmix64's finaliser) into a running state.
 struct Hasher {
-  std::uint64_t h = 1469598103934665603ull;
+  std::uint64_t h = 0x9e3779b97f4a7c15ull;
   void Add(double v) {
-    std::uint64_t bits;
-    std::memcpy(&bits, &v, sizeof bits);
-    for (int k = 0; k < 8; ++k) {
-      h ^= (bits >> (8 * k)) & 0xffu;
-      h *= 1099511628211ull;
-    }
+    std::uint64_t z;
+    std::memcpy(&z, &v, sizeof z);
+    z ^= h + 0x9e3779b97f4a7c15ull + (h << 6) + (h >> 2);
+    z = (z ^ (z >> 30)) * 0xbf58476d1ce4e5b9ull;
+    z = (z ^ (z >> 27)) * 0x94d049bb133111ebull;
+    h = z ^ (z >> 31);
   }
 };
 
