@@ -25,6 +25,9 @@
 //              office floor's 16 tasks (corridors, turns, room to corridor).
 //   map_over_room  rtf_map_large / rtf_full, each repeat's ratio of its own
 //              two measurements (same process, same minute), then the median.
+//   map_world_kib  heap held by one World on the map after 30 s of the bare
+//              loop's arc, max over the tasks (mallinfo2); _all_fixtures: the
+//              same with WorldDef::static_fixture_reach_m = 0 (the old way).
 //   --map-dir DIR keeps the generated office.pgm/.yaml and office_set.toml
 //              there (for flctune eval); default: a temporary folder, removed.
 // Each figure is the median over --repeats runs (default 5).
@@ -47,6 +50,7 @@
 #include <ctime>
 #include <cstdlib>
 #include <filesystem>
+#include <malloc.h>
 #include <unistd.h>
 
 #include <nlohmann/json.hpp>
@@ -139,6 +143,22 @@ double BareLoop(const sim::Scenario& s, double seconds, std::uint64_t seed, doub
   return (k + 1) / 30.0;
 }
 
+// Heap bytes held by one World on `s` (what each thread holds for its
+// episode), measured with mallinfo2 after driving the bare loop's arc for
+// up to 30 s (lazy static fixtures accumulate along the route), with the
+// given WorldDef::static_fixture_reach_m (<= 0: every fixture up front).
+double WorldHeapBytes(const sim::Scenario& s, double reach_m, std::size_t* fixtures) {
+  const std::size_t before = mallinfo2().uordblks;
+  sim::WorldDef def;
+  def.static_fixture_reach_m = reach_m;
+  sim::World world(s, def);
+  const sim::RobotId id = world.CreateRobot(sim::RobotDef{}, s.start);
+  world.SetCommand(id, {0.4, 0.3});
+  for (int k = 0; k < 1800 && !world.HasContact(id); ++k) world.Step(1.0 / 60.0);
+  *fixtures = world.static_fixture_count();
+  return static_cast<double>(mallinfo2().uordblks) - static_cast<double>(before);
+}
+
 // Wall-time speedup of a trivially parallel arithmetic loop on 1 vs 2
 // threads: what the machine itself offers right now (on an idle 2-core box
 // ~2; on the shared one often ~1). Printed beside speedup_2_threads.
@@ -215,6 +235,16 @@ int RunRollout(const Args& args) {
                                                                 sim::NavigationOptionsFor(robot, sensor));
   const sim::ControllerFactory factory = sim::MakeFuzzyControllerFactory(nav);
   { sim::World warmup(scenes[0]); }  // Box2D's one-time initialisation outside the timings
+
+  // Memory of one World on the map: lazy static fixtures vs all up front.
+  double lazy_kib = 0.0, eager_kib = 0.0;
+  std::size_t lazy_fixtures = 0, eager_fixtures = 0;
+  for (const sim::Scenario& s : map_scenes) {
+    std::size_t f = 0;
+    lazy_kib = std::max(lazy_kib, WorldHeapBytes(s, 1.0, &f) / 1024.0);
+    lazy_fixtures = std::max(lazy_fixtures, f);
+  }
+  eager_kib = WorldHeapBytes(map_scenes.front(), 0.0, &eager_fixtures) / 1024.0;
 
   const double load = LoadAverage();
   std::vector<double> bare, full, speedup, bare_wall, full_wall, cpu_ratio, control, map_rtf, map_ratio;
@@ -317,6 +347,9 @@ int RunRollout(const Args& args) {
     j["map_static_scene_mib"] = static_cast<double>(map_static.memory_bytes()) / (1024.0 * 1024.0);
     j["map_load_s"] = map_load_s;
     j["map_sim_s"] = map_sim_s;
+    j["map_world_kib"] = lazy_kib;
+    j["map_world_fixtures"] = lazy_fixtures;
+    j["map_world_kib_all_fixtures"] = eager_kib;
     j["rtf_map_large"] = Median(map_rtf);
     j["map_over_room"] = Median(map_ratio);
     j["map_episodes_success"] = map_success;
@@ -338,6 +371,8 @@ int RunRollout(const Args& args) {
                 "loaded in %.2f s\n",
                 map_static.obstacles().size(), map_scenes.size(), map_static.cell_m(),
                 static_cast<double>(map_static.memory_bytes()) / (1024.0 * 1024.0), map_load_s);
+    std::printf("  World heap per thread: %.0f KiB (at most %zu static fixtures, lazy); %.0f KiB with all %zu up front\n",
+                lazy_kib, lazy_fixtures, eager_kib, eager_fixtures);
     std::printf("  rtf_map_large      %10.0f   (CPU time of this thread; %.0f s simulated per repeat)\n",
                 Median(map_rtf), map_sim_s);
     std::printf("  map_over_room      %10.3f   (target >= 0.8)\n", Median(map_ratio));
