@@ -36,9 +36,10 @@
 // Tests: tests/sim/static_scene_test.cpp compares both layouts bit for bit on
 // random scenes of 10 to 10,000 obstacles.
 //
-// Memory: ~24 B per box in the SoA arrays plus ~28 B per (box, cell) pair and
-// 4 B per (obstacle, cell) id, plus a copy of each static Obstacle for Box2D
-// fixtures (world.hpp): about 1 MiB for a 5,000-box map, once per map.
+// Memory: 24 B per box in the SoA arrays, 24 B per (box, cell) copy and 4 B
+// per (obstacle, cell) id, plus a copy of each static Obstacle for Box2D
+// fixtures (world.hpp): 1.58 MiB for the bench's 5,093-box office floor,
+// once per map and process (memory_bytes()).
 //
 // Thread safety: immutable after construction; every const member may be
 // called concurrently.
