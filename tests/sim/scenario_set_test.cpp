@@ -11,6 +11,7 @@
 #include "flctune/core/error.hpp"
 #include "flctune/sim/generators.hpp"
 #include "flctune/sim/grid.hpp"
+#include "flctune/sim/static_scene.hpp"
 
 namespace flctune::sim {
 namespace {
@@ -201,6 +202,24 @@ TEST(SharedData, EveryCommittedSetConfigLoads) {
     EXPECT_FALSE(set.empty());
     for (const Scenario& sc : set) EXPECT_GT(sc.shortest_path_m, 0.0) << sc.name;
   }
+}
+
+// Entries on the same map share one import and one StaticScene (grid); a
+// small map (the maze, 16 boxes) gets none; equal obstacles, equal scenes.
+TEST(SharedData, MapEntriesShareOneStaticScene) {
+  if (!std::filesystem::is_directory(Shared("maps"))) GTEST_SKIP() << "no " << Shared("maps");
+  const std::string play = Shared("maps/playground.yaml"), maze = Shared("maps/maze.yaml");
+  const std::string toml = "[[map]]\npath = \"" + play + "\"\nstart = [-6.0, -3.0, 0.8]\ngoal = [-1.5, 1.5]\n" +
+                           "[[map]]\npath = \"" + maze + "\"\nstart = [1.0, 1.0, 0.0]\ngoal = [9.0, 9.0]\n" +
+                           "[[map]]\npath = \"" + play + "\"\nstart = [-1.5, 1.5, 0.0]\ngoal = [-6.0, -3.0]\n";
+  const std::vector<Scenario> set = ParseScenarioSetToml(toml, "inline.toml");
+  ASSERT_EQ(set.size(), 3u);
+  ASSERT_NE(set[0].static_scene, nullptr);
+  EXPECT_TRUE(set[0].static_scene->has_grid());
+  EXPECT_EQ(set[0].static_scene, set[2].static_scene);
+  EXPECT_EQ(set[0].static_scene->obstacles().size(), set[0].obstacles.size());
+  EXPECT_EQ(set[1].static_scene, nullptr);
+  EXPECT_EQ(set[0].obstacles.size(), set[2].obstacles.size());
 }
 
 TEST(SharedData, TrainValidationTestSetsAreDisjoint) {
