@@ -10,6 +10,7 @@
 #include <fstream>
 #include <limits>
 #include <map>
+#include <memory>
 #include <set>
 #include <sstream>
 
@@ -20,6 +21,7 @@
 #include "flctune/sim/map_import.hpp"
 #include "flctune/sim/map_sampling.hpp"
 #include "flctune/sim/sdf_import.hpp"
+#include "flctune/sim/static_scene.hpp"
 
 namespace flctune::sim {
 namespace {
@@ -440,12 +442,16 @@ void LoadSdf(Params& p, const LoadOptions& lo, const std::string& base_dir, std:
   out->push_back(std::move(sc));
 }
 
+// Maps imported so far in one LoadScenarioSet call, by (file, unknown policy):
+// each map is read and merged into boxes once, however many entries use it.
+using MapCache = std::map<std::pair<std::string, bool>, std::shared_ptr<const ImportedMap>>;
+
 // [[map]] / map: without start or goal: sample count pairs (map_sampling.hpp).
 const char* const kMapStartGoalKeys[] = {"start", "goal", "start_x", "start_y", "start_yaw", "goal_x", "goal_y"};
 const char* const kMapSamplingKeys[] = {"count", "seed", "first", "clearance_m", "min_path_m", "max_path_m", "max_attempts"};
 
 void LoadSampledMap(Params& p, const LoadOptions& lo, const std::string& path, const std::string& base_dir,
-                    std::vector<Scenario>* out) {
+                    MapCache* maps, std::vector<Scenario>* out) {
   MapSamplingOptions so;
   so.grid.robot_radius_m = lo.robot_radius_m;
   so.grid.resolution_m = lo.resolution_m;
@@ -465,18 +471,20 @@ void LoadSampledMap(Params& p, const LoadOptions& lo, const std::string& path, c
   p.Finish();
   if (auto e = Validate(so)) p.Fail(p.line(), *e);
   const std::string resolved = Resolve(path, base_dir);
-  const ImportedMap m = ImportMap(resolved, mo);  // once for all `count` scenarios
+  std::shared_ptr<const ImportedMap>& m = (*maps)[{resolved, mo.unknown_is_occupied}];
+  if (m == nullptr) m = std::make_shared<const ImportedMap>(ImportMap(resolved, mo));  // once for all `count` scenarios
   std::vector<Scenario> s = Located(p, [&] {
-    return SampleMapScenarios(m, resolved, so, static_cast<std::uint64_t>(b.first), static_cast<std::uint64_t>(b.count));
+    return SampleMapScenarios(*m, resolved, so, static_cast<std::uint64_t>(b.first), static_cast<std::uint64_t>(b.count));
   });
   for (Scenario& sc : s) out->push_back(std::move(sc));
 }
 
-void LoadMap(Params& p, const LoadOptions& lo, const std::string& base_dir, std::vector<Scenario>* out) {
+void LoadMap(Params& p, const LoadOptions& lo, const std::string& base_dir, MapCache* maps,
+             std::vector<Scenario>* out) {
   std::string path, name;
   if (!p.String("path", &path)) p.Fail(p.line(), "map needs a path to a map_server YAML file");
   if (std::none_of(std::begin(kMapStartGoalKeys), std::end(kMapStartGoalKeys), [&](const char* k) { return p.Contains(k); })) {
-    return LoadSampledMap(p, lo, path, base_dir, out);
+    return LoadSampledMap(p, lo, path, base_dir, maps, out);
   }
   for (const char* k : kMapSamplingKeys) {
     if (p.Contains(k)) {
@@ -495,14 +503,15 @@ void LoadMap(Params& p, const LoadOptions& lo, const std::string& base_dir, std:
   p.String("name", &name);
   p.Finish();
   const std::string resolved = Resolve(path, base_dir);
-  ImportedMap m = ImportMap(resolved, mo);
+  std::shared_ptr<const ImportedMap>& m = (*maps)[{resolved, mo.unknown_is_occupied}];
+  if (m == nullptr) m = std::make_shared<const ImportedMap>(ImportMap(resolved, mo));
   sc.name = name.empty() ? "map/" + fs::path(resolved).stem().string() : name;
   sc.source = resolved;
   sc.start = start;
   sc.goal = goal;
-  sc.obstacles = std::move(m.obstacles);
-  sc.min_corner = m.min_corner;
-  sc.max_corner = m.max_corner;
+  sc.obstacles = m->obstacles;
+  sc.min_corner = m->min_corner;
+  sc.max_corner = m->max_corner;
   Finalise(p, lo, sc);
   out->push_back(std::move(sc));
 }
@@ -663,12 +672,14 @@ std::vector<Scenario> LoadShorthand(const std::string& spec, const std::string& 
     p.Add(key, v);
   }
   std::vector<Scenario> out;
+  MapCache maps;
   if (kind == "room") LoadGenerated<RoomOptions>(p, lo, ReadRoom, GenerateRoom, &out);
   else if (kind == "corridor") LoadGenerated<CorridorOptions>(p, lo, ReadCorridor, GenerateCorridor, &out);
   else if (kind == "dynamic") LoadGenerated<DynamicOptions>(p, lo, ReadDynamic, GenerateDynamic, &out);
   else if (kind == "barn") LoadBarn(p, lo, lo.base_dir, &out);
   else if (kind == "sdf") LoadSdf(p, lo, lo.base_dir, &out);
-  else LoadMap(p, lo, lo.base_dir, &out);
+  else LoadMap(p, lo, lo.base_dir, &maps, &out);
+  ShareStaticScenes(&out);
   return out;
 }
 
@@ -720,6 +731,7 @@ std::vector<Scenario> ParseScenarioSetToml(const std::string& text, const std::s
   }
   std::stable_sort(entries.begin(), entries.end(), [](const Entry& a, const Entry& b) { return a.line < b.line; });
   std::vector<Scenario> out;
+  MapCache maps;
   int explicit_count = 0;
   for (const Entry& e : entries) {
     if (e.kind == "scenario") {
@@ -732,9 +744,10 @@ std::vector<Scenario> ParseScenarioSetToml(const std::string& text, const std::s
     else if (e.kind == "dynamic") LoadGenerated<DynamicOptions>(p, lo, ReadDynamic, GenerateDynamic, &out);
     else if (e.kind == "barn") LoadBarn(p, lo, base_dir, &out);
     else if (e.kind == "sdf") LoadSdf(p, lo, base_dir, &out);
-    else LoadMap(p, lo, base_dir, &out);
+    else LoadMap(p, lo, base_dir, &maps, &out);
   }
   if (out.empty()) throw ParseError(file, 0, "the set defines no scenario (add [[room]], [[barn]], [[scenario]], ...)");
+  ShareStaticScenes(&out);  // one grid per distinct large map, shared by its scenarios and every thread
   AttachPriorMapCaches(out);
   return out;
 }

@@ -14,6 +14,7 @@
 namespace flctune::sim {
 
 class PriorMapCache;  // guidance.hpp
+class StaticScene;    // static_scene.hpp
 
 struct Vec2 {
   double x_m = 0.0;
@@ -72,6 +73,15 @@ struct Scenario {
   // each episode builds its own. Derived data: never part of the scenario's
   // identity.
   std::shared_ptr<PriorMapCache> prior_maps;
+
+  // Optional cache: the static obstacles prepared for ray casts, distances
+  // and region queries (a uniform grid on large maps), shared read-only by
+  // every copy of this scenario, every episode and every thread.
+  // LoadScenarioSet fills it for large scenes (ShareStaticScenes,
+  // static_scene.hpp), once per distinct map. A World uses it only when its
+  // fingerprint matches `obstacles`, so editing the obstacles afterwards is
+  // safe (the World then builds its own); null: each World builds its own.
+  std::shared_ptr<const StaticScene> static_scene;
 };
 
 }  // namespace flctune::sim
