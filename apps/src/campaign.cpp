@@ -407,7 +407,6 @@ struct Distribution {
 
 // The single-process run; with kMasterWorker, rank 0's part of it (its
 // training batches are evaluated over all ranks).
-template <class State>
 TuneResult RunSingle(const CampaignConfig& c, const CampaignInputs& in, const TuneOptions& options, const fs::path& dir,
                      const nlohmann::json& checkpoint, opt::Problem& problem, const NavigationObjective& objective,
                      const Distribution& distribution = {}) {
@@ -418,14 +417,14 @@ TuneResult RunSingle(const CampaignConfig& c, const CampaignInputs& in, const Tu
   const std::string fingerprint = WriteResolvedCampaign(c, false);
 
   Bookkeeping book;
-  State state = [&] {
+  opt::PopulationState state = [&] {
     if (!checkpoint.is_null()) {
       book = Bookkeeping::FromJson(checkpoint.at("campaign"));
-      return StateFromJson<State>(checkpoint.at("optimizer"));
+      return opt::PopulationState::FromJson(checkpoint.at("optimizer"));
     }
     opt::Batch initial;
     if (c.seed_with_template) initial.push_back(in.codec.template_genome());
-    return StartState<State>(c.optimizer, objective.bounds(), initial);
+    return opt::StartState(c.optimizer, objective.bounds(), initial);
   }();
   if (checkpoint.is_null()) {
     // The template is the first candidate: the tuned controller must beat it
@@ -436,7 +435,7 @@ TuneResult RunSingle(const CampaignConfig& c, const CampaignInputs& in, const Tu
     book.best_generation = -1;
   }
 
-  auto write_checkpoint = [&](const State& s) {
+  auto write_checkpoint = [&](const opt::PopulationState& s) {
     nlohmann::json j;
     j["format"] = kCheckpointFormat;
     j["version"] = 1;
@@ -517,10 +516,7 @@ TuneResult RunSinglePopulation(const CampaignConfig& config, const CampaignInput
   local.set_threads(config.threads);
   if (!distributed) {
     prepare();
-    if (IsGa(config.optimizer.method)) {
-      return RunSingle<opt::GaState>(config, inputs, options, dir, checkpoint, local, objective);
-    }
-    return RunSingle<opt::PsoState>(config, inputs, options, dir, checkpoint, local, objective);
+    return RunSingle(config, inputs, options, dir, checkpoint, local, objective);
   }
   opt::TimedCommunicator comm(*options.comm);
   Agreed(comm, comm.rank() == 0, prepare);
@@ -551,10 +547,7 @@ TuneResult RunSinglePopulation(const CampaignConfig& config, const CampaignInput
     j["doubles_broadcast"] = comm.doubles_sent();
     return j;
   };
-  if (IsGa(config.optimizer.method)) {
-    return RunSingle<opt::GaState>(config, inputs, options, dir, checkpoint, problem, objective, d);
-  }
-  return RunSingle<opt::PsoState>(config, inputs, options, dir, checkpoint, problem, objective, d);
+  return RunSingle(config, inputs, options, dir, checkpoint, problem, objective, d);
 }
 
 }  // namespace

@@ -46,9 +46,9 @@ std::vector<std::string> CostWeights::Validate() const {
 const char* ToString(CostAggregate a) { return a == CostAggregate::kCvar ? "cvar" : "mean"; }
 
 int InitialBatchSize(const CampaignConfig& c) {
-  const opt::Method m = c.optimizer.method;
-  return (m == opt::Method::kGa || m == opt::Method::kGaNlopt) ? c.optimizer.ga.population_size
-                                                                 : c.optimizer.pso.swarm_size;
+  // The genome's length is not known before the template is loaded: an
+  // algorithm whose population grows with it reports its smallest size here.
+  return opt::InitialBatchSize(c.optimizer, 0);
 }
 
 namespace {
@@ -511,7 +511,7 @@ void ReadBudget(Reader& root, CampaignConfig& c, const std::string& file) {
   // An impossible budget: the initial population alone (plus the end
   // refinement's reserved share) does not fit.
   if (s.max_evaluations > 0) {
-    const bool nlopt = c.optimizer.method == opt::Method::kGaNlopt || c.optimizer.method == opt::Method::kPsoNlopt;
+    const bool nlopt = opt::UsesNlopt(c.optimizer.method);
     const std::uint64_t reserve =
         nlopt && c.optimizer.refine_at_end ? static_cast<std::uint64_t>(c.optimizer.nlopt.max_evaluations) : 0;
     const std::uint64_t need = static_cast<std::uint64_t>(InitialBatchSize(c)) + reserve;

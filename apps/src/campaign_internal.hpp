@@ -12,8 +12,7 @@
 #include <nlohmann/json.hpp>
 
 #include "flctune/apps/campaign.hpp"
-#include "flctune/optimizers/ga.hpp"
-#include "flctune/optimizers/pso.hpp"
+#include "flctune/optimizers/memetic.hpp"
 
 namespace flctune::apps::internal {
 
@@ -26,8 +25,6 @@ inline const double kNaN = std::numeric_limits<double>::quiet_NaN();
 inline double Since(std::chrono::steady_clock::time_point t0) {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 }
-
-inline bool IsGa(opt::Method m) { return m == opt::Method::kGa || m == opt::Method::kGaNlopt; }
 
 // One island's statistics after one generation (islands.csv).
 struct IslandRow {
@@ -126,29 +123,6 @@ void WriteOutputs(const CampaignConfig& c, const CampaignInputs& in, const Navig
                   const fs::path& dir, const TuneOptions& options, const Bookkeeping& book, double training_best,
                   std::uint64_t session_start_evals, const nlohmann::json& parallel,
                   std::chrono::steady_clock::time_point t0, TuneResult& result);
-
-template <class State>
-State StartState(const opt::MemeticOptions& m, const opt::Bounds& bounds, const opt::Batch& initial);
-template <>
-inline opt::GaState StartState<opt::GaState>(const opt::MemeticOptions& m, const opt::Bounds& b, const opt::Batch& initial) {
-  return opt::GaState::Start(b, m.ga, initial);
-}
-template <>
-inline opt::PsoState StartState<opt::PsoState>(const opt::MemeticOptions& m, const opt::Bounds& b,
-                                               const opt::Batch& initial) {
-  return opt::PsoState::Start(b, m.pso, initial);
-}
-
-template <class State>
-State StateFromJson(const nlohmann::json& j);
-template <>
-inline opt::GaState StateFromJson<opt::GaState>(const nlohmann::json& j) {
-  return opt::GaState::FromJson(j);
-}
-template <>
-inline opt::PsoState StateFromJson<opt::PsoState>(const nlohmann::json& j) {
-  return opt::PsoState::FromJson(j);
-}
 
 // Runs `body` where `run_here` holds and tells every rank whether it threw,
 // so that all ranks leave together (nobody waits in a collective for a rank

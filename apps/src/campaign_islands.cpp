@@ -44,7 +44,6 @@ std::string MigrationsCsv(const std::vector<MigrationRow>& rows) {
   return o.str();
 }
 
-template <class State>
 TuneResult Run(const CampaignConfig& c, const CampaignInputs& in, const TuneOptions& options) {
   const auto t0 = std::chrono::steady_clock::now();
   opt::TimedCommunicator comm(*options.comm);
@@ -68,7 +67,7 @@ TuneResult Run(const CampaignConfig& c, const CampaignInputs& in, const TuneOpti
   });
   Bookkeeping book;
   ValidationCache cache;  // this island's
-  std::optional<State> state;
+  std::optional<opt::PopulationState> state;
   Agreed(comm, true, [&] {
     if (!options.resume) return;
     const fs::path cp = dir / "checkpoint.json";
@@ -86,7 +85,7 @@ TuneResult Run(const CampaignConfig& c, const CampaignInputs& in, const TuneOpti
       throw std::runtime_error(file.string() + ": not island " + std::to_string(island) + "'s checkpoint of generation " +
                                std::to_string(generation) + " of this campaign (the run directory is incomplete)");
     }
-    state = StateFromJson<State>(j.at("optimizer"));
+    state = opt::PopulationState::FromJson(j.at("optimizer"));
     cache.genome = opt::DecodeDoubles(j.at("last_genome"), "last_genome");
     cache.cost = opt::DecodeDouble(j.at("last_validation").get<std::string>(), "last_validation");
   });
@@ -95,7 +94,7 @@ TuneResult Run(const CampaignConfig& c, const CampaignInputs& in, const TuneOpti
     // other islands start from their own random populations.
     opt::Batch initial;
     if (c.seed_with_template && island == 0) initial.push_back(in.codec.template_genome());
-    state = StartState<State>(method, objective.bounds(), initial);
+    state = opt::StartState(method, objective.bounds(), initial);
     // Every rank computes the same template cost (cheaper than a broadcast
     // round trip on one machine, and no rank waits).
     book.template_validation = objective.AggregatedCosts({in.codec.template_genome()}, in.validation, validation_seed)[0];
@@ -318,8 +317,7 @@ TuneResult Run(const CampaignConfig& c, const CampaignInputs& in, const TuneOpti
 }  // namespace
 
 TuneResult RunIslands(const CampaignConfig& c, const CampaignInputs& in, const TuneOptions& options) {
-  if (IsGa(c.optimizer.method)) return Run<opt::GaState>(c, in, options);
-  return Run<opt::PsoState>(c, in, options);
+  return Run(c, in, options);
 }
 
 }  // namespace flctune::apps::internal

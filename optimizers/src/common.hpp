@@ -205,7 +205,7 @@ Summary Drive(Problem& problem, State& state, const StoppingOptions& stopping, c
               const std::string& method, const DriveHooks<State>& hooks = {}) {
   Summary summary;
   summary.method = method;
-  summary.seed = state.options().seed;
+  summary.seed = state.seed();
   const auto t0 = std::chrono::steady_clock::now();
   const double base_elapsed = state.elapsed_s();
   auto elapsed = [&] {

@@ -302,7 +302,7 @@ std::vector<std::pair<Genome, double>> GaState::Best(int k) const {
 
 nlohmann::json GaState::ToJson() const {
   nlohmann::json j;
-  internal::StateHeaderToJson(j, "flctune.opt.ga_state", bounds_);
+  internal::StateHeaderToJson(j, kFormat, bounds_);
   internal::ProgressToJson(j, progress_);
   j["options"] = OptionsToJson(options_);
   j["population"] = EncodeMatrix(population_);
@@ -314,7 +314,7 @@ nlohmann::json GaState::ToJson() const {
 GaState GaState::FromJson(const nlohmann::json& j) {
   using namespace internal;
   const std::string owner = "GaState";
-  const Bounds bounds = StateHeaderFromJson(j, "flctune.opt.ga_state", owner);
+  const Bounds bounds = StateHeaderFromJson(j, kFormat, owner);
   const GaOptions options = OptionsFromJson(Field(j, "options", owner));
   GaState s = Start(bounds, options, DecodeMatrix(Field(j, "initial", owner), "GaState.initial"));
   s.progress_ = ProgressFromJson(j, owner);

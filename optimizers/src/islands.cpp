@@ -9,6 +9,7 @@
 
 #include "flctune/base/random.hpp"
 #include "memetic_hooks.hpp"
+#include "registry.hpp"
 
 namespace flctune::opt {
 
@@ -53,7 +54,8 @@ std::vector<Immigrant> Unpack(const std::vector<double>& block, int source, int 
   return out;
 }
 
-template <class State>
+using State = PopulationState;
+
 MigrationReport Migrate(State& state, const IslandOptions& o, Communicator& comm) {
   const int m = o.migrants;
   const std::size_t n = state.bounds().dimension();
@@ -164,12 +166,9 @@ struct Pooled {
   }
 };
 
-template <class State>
 Summary Island(Problem& problem, State& state, const MemeticOptions& options, const IslandOptions& islands,
                Communicator& comm, const IslandObserver& observer) {
-  const int population = static_cast<int>(options.method == Method::kGa || options.method == Method::kGaNlopt
-                                              ? options.ga.population_size
-                                              : options.pso.swarm_size);
+  const int population = InitialBatchSize(options, state.bounds().dimension());
   if (auto error = Validate(islands, population)) {
     Summary s;
     s.method = ToString(options.method) + " islands";
@@ -243,19 +242,14 @@ std::uint64_t IslandSeed(std::uint64_t seed, int island) {
 
 MemeticOptions ForIsland(const MemeticOptions& options, int island) {
   MemeticOptions o = options;
-  o.ga.seed = IslandSeed(options.ga.seed, island);
-  o.pso.seed = IslandSeed(options.pso.seed, island);
+  for (const internal::AlgorithmEntry& e : internal::Algorithms()) {
+    e.reseed(o, [island](std::uint64_t seed) { return IslandSeed(seed, island); });
+  }
   return o;
 }
 
-Summary RunIsland(Problem& problem, GaState& state, const MemeticOptions& options, const IslandOptions& islands,
-                  Communicator& comm, const IslandObserver& observer) {
-  if (auto wrong = internal::CheckMethodFor(state, options.method)) return *wrong;
-  return Island(problem, state, options, islands, comm, observer);
-}
-
-Summary RunIsland(Problem& problem, PsoState& state, const MemeticOptions& options, const IslandOptions& islands,
-                  Communicator& comm, const IslandObserver& observer) {
+Summary RunIsland(Problem& problem, PopulationState& state, const MemeticOptions& options,
+                  const IslandOptions& islands, Communicator& comm, const IslandObserver& observer) {
   if (auto wrong = internal::CheckMethodFor(state, options.method)) return *wrong;
   return Island(problem, state, options, islands, comm, observer);
 }

@@ -1,12 +1,12 @@
 #include "flctune/optimizers/memetic.hpp"
 
 #include "memetic_hooks.hpp"
+#include "registry.hpp"
 
 namespace flctune::opt {
 
 namespace {
-template <class State>
-Summary RefineAndInject(Problem& problem, State& state, const NloptOptions& options) {
+Summary RefineAndInject(Problem& problem, PopulationState& state, const NloptOptions& options) {
   if (!state.started()) throw std::logic_error("RefineIncumbent before generation 0 was told");
   const Summary r = Refine(problem, state.best_x(), options, static_cast<std::uint64_t>(state.generation()),
                            state.best_f());
@@ -18,9 +18,8 @@ Summary RefineAndInject(Problem& problem, State& state, const NloptOptions& opti
   return r;
 }
 
-bool UsesNlopt(Method m) { return m == Method::kGaNlopt || m == Method::kPsoNlopt; }
+using State = PopulationState;
 
-template <class State>
 Summary Memetic(Problem& problem, State& state, const MemeticOptions& options, const Observer& observer,
                 const internal::DriveHooks<State>& extra = {}) {
   if (auto error = Validate(options)) {
@@ -81,11 +80,7 @@ Summary Memetic(Problem& problem, State& state, const MemeticOptions& options, c
 std::optional<std::string> Validate(const MemeticOptions& o) {
   if (auto e = Validate(o.stopping)) return e;
   if (o.refine_every < 0) return "MemeticOptions::refine_every = " + std::to_string(o.refine_every) + "; must be >= 0";
-  if (o.method == Method::kGa || o.method == Method::kGaNlopt) {
-    if (auto e = Validate(o.ga)) return e;
-  } else {
-    if (auto e = Validate(o.pso)) return e;
-  }
+  if (auto e = internal::EntryFor(o.method).validate(o)) return e;
   if (UsesNlopt(o.method)) {
     if (auto e = Validate(o.nlopt)) return e;
     if (o.refine_at_end && o.stopping.max_evaluations > 0 &&
@@ -98,49 +93,32 @@ std::optional<std::string> Validate(const MemeticOptions& o) {
   return std::nullopt;
 }
 
-Summary Optimize(Problem& problem, GaState& state, const MemeticOptions& options, const Observer& observer) {
-  if (auto wrong = internal::CheckMethodFor(state, options.method)) return *wrong;
-  return Memetic(problem, state, options, observer);
-}
-
-Summary Optimize(Problem& problem, PsoState& state, const MemeticOptions& options, const Observer& observer) {
+Summary Optimize(Problem& problem, PopulationState& state, const MemeticOptions& options, const Observer& observer) {
   if (auto wrong = internal::CheckMethodFor(state, options.method)) return *wrong;
   return Memetic(problem, state, options, observer);
 }
 
 namespace internal {
-namespace {
-std::optional<Summary> MethodMismatch(bool fits, Method method, const char* state) {
-  if (fits) return std::nullopt;
+std::optional<Summary> CheckMethodFor(const PopulationState& state, Method m) {
+  const AlgorithmEntry& e = EntryFor(m);
+  if (std::string(state.format()) == e.format) return std::nullopt;
+  const AlgorithmEntry* has = EntryForFormat(state.format());
   Summary s;
-  s.method = ToString(method);
-  s.message = "MemeticOptions::method = " + ToString(method) + " cannot continue a " + state;
+  s.method = ToString(m);
+  s.message = "MemeticOptions::method = " + ToString(m) + " cannot continue a " +
+              (has ? std::string(has->state_name) : std::string(state.format()));
   return s;
-}
-}  // namespace
-std::optional<Summary> CheckMethodFor(const GaState&, Method m) {
-  return MethodMismatch(m == Method::kGa || m == Method::kGaNlopt, m, "GaState");
-}
-std::optional<Summary> CheckMethodFor(const PsoState&, Method m) {
-  return MethodMismatch(m == Method::kPso || m == Method::kPsoNlopt, m, "PsoState");
 }
 
 // Like Optimize(problem, state, ...) without the method check (the island
 // driver checked it): the memetic schedule plus the caller's hooks.
-Summary OptimizeWithHooks(Problem& problem, GaState& state, const MemeticOptions& options, const Observer& observer,
-                          const DriveHooks<GaState>& hooks) {
-  return Memetic(problem, state, options, observer, hooks);
-}
-Summary OptimizeWithHooks(Problem& problem, PsoState& state, const MemeticOptions& options, const Observer& observer,
-                          const DriveHooks<PsoState>& hooks) {
+Summary OptimizeWithHooks(Problem& problem, PopulationState& state, const MemeticOptions& options,
+                          const Observer& observer, const DriveHooks<PopulationState>& hooks) {
   return Memetic(problem, state, options, observer, hooks);
 }
 }  // namespace internal
 
-Summary RefineIncumbent(Problem& problem, GaState& state, const NloptOptions& options) {
-  return RefineAndInject(problem, state, options);
-}
-Summary RefineIncumbent(Problem& problem, PsoState& state, const NloptOptions& options) {
+Summary RefineIncumbent(Problem& problem, PopulationState& state, const NloptOptions& options) {
   return RefineAndInject(problem, state, options);
 }
 
@@ -151,11 +129,7 @@ Summary Optimize(Problem& problem, const MemeticOptions& options, const Observer
     s.message = *error;
     return s;
   }
-  if (options.method == Method::kGa || options.method == Method::kGaNlopt) {
-    GaState state = GaState::Start(problem.bounds(), options.ga);
-    return Optimize(problem, state, options, observer);
-  }
-  PsoState state = PsoState::Start(problem.bounds(), options.pso);
+  PopulationState state = StartState(options, problem.bounds());
   return Optimize(problem, state, options, observer);
 }
 

@@ -9,14 +9,11 @@
 
 namespace flctune::opt::internal {
 
-// A kFailure Summary when `method` cannot continue `state` (a GA method for
-// a GaState, a PSO method for a PsoState); nothing when it can.
-std::optional<Summary> CheckMethodFor(const GaState& state, Method method);
-std::optional<Summary> CheckMethodFor(const PsoState& state, Method method);
+// A kFailure Summary when `method` cannot continue `state` (its global
+// algorithm's state format is not the state's); nothing when it can.
+std::optional<Summary> CheckMethodFor(const PopulationState& state, Method method);
 
-Summary OptimizeWithHooks(Problem& problem, GaState& state, const MemeticOptions& options, const Observer& observer,
-                          const DriveHooks<GaState>& hooks);
-Summary OptimizeWithHooks(Problem& problem, PsoState& state, const MemeticOptions& options, const Observer& observer,
-                          const DriveHooks<PsoState>& hooks);
+Summary OptimizeWithHooks(Problem& problem, PopulationState& state, const MemeticOptions& options,
+                          const Observer& observer, const DriveHooks<PopulationState>& hooks);
 
 }  // namespace flctune::opt::internal

@@ -261,7 +261,7 @@ std::vector<std::pair<Genome, double>> PsoState::Best(int k) const {
 
 nlohmann::json PsoState::ToJson() const {
   nlohmann::json j;
-  internal::StateHeaderToJson(j, "flctune.opt.pso_state", bounds_);
+  internal::StateHeaderToJson(j, kFormat, bounds_);
   internal::ProgressToJson(j, progress_);
   j["options"] = OptionsToJson(options_);
   j["positions"] = EncodeMatrix(x_);
@@ -276,7 +276,7 @@ nlohmann::json PsoState::ToJson() const {
 PsoState PsoState::FromJson(const nlohmann::json& j) {
   using namespace internal;
   const std::string owner = "PsoState";
-  const Bounds bounds = StateHeaderFromJson(j, "flctune.opt.pso_state", owner);
+  const Bounds bounds = StateHeaderFromJson(j, kFormat, owner);
   const PsoOptions options = OptionsFromJson(Field(j, "options", owner));
   PsoState s = Start(bounds, options, DecodeMatrix(Field(j, "initial", owner), "PsoState.initial"));
   s.progress_ = ProgressFromJson(j, owner);

@@ -49,6 +49,12 @@ std::optional<Method> MethodFromString(const std::string& s) {
   return std::nullopt;
 }
 
+std::string GlobalAlgorithm(Method m) {
+  const std::string name = ToString(m);
+  return name.substr(0, name.find('+'));
+}
+bool UsesNlopt(Method m) { return ToString(m).find("+nlopt") != std::string::npos; }
+
 bool Summary::IsSolutionUsable() const {
   return !best_x.empty() && std::isfinite(best_f);
 }

@@ -89,6 +89,7 @@ Specs GaSpecs();
 
 class GaState {
  public:
+  static constexpr const char* kFormat = "flctune.opt.ga_state";  // ToJson()'s "format"
   // A state before generation 0. `initial` genomes (each inside the box, at
   // most population_size of them) take the first slots of P0.
   // Throws std::invalid_argument on invalid options, bounds or initial genomes.
@@ -124,6 +125,7 @@ class GaState {
   const GaOptions& options() const { return options_; }
   const Bounds& bounds() const { return bounds_; }
   double elapsed_s() const { return progress_.history.empty() ? 0.0 : progress_.history.back().elapsed_s; }
+  std::uint64_t seed() const { return options_.seed; }
 
   // Complete state as JSON ("format": "flctune.opt.ga_state", "version": 1).
   nlohmann::json ToJson() const;

@@ -1,4 +1,4 @@
-// The island model: one GA or PSO population per rank ("island"), the best
+// The island model: one population (any algorithm of memetic.hpp) per rank ("island"), the best
 // genomes migrating between islands at fixed generations.
 //
 // Model (N islands = comm.size(); K = migration_interval; m = migrants):
@@ -84,7 +84,8 @@ std::optional<std::string> Validate(const IslandOptions& options, int population
 // Island r's optimizer seed: `seed` itself for r = 0, otherwise a hash of
 // (seed, r) through flctune::Stream (Purpose::kMigration). Pure.
 std::uint64_t IslandSeed(std::uint64_t seed, int island);
-// `options` with ga.seed and pso.seed set to IslandSeed(options' seed, island).
+// `options` with every algorithm's seed (ga.seed, pso.seed, ...) set to
+// IslandSeed(that seed, island).
 MemeticOptions ForIsland(const MemeticOptions& options, int island);
 
 // What one island received in one migration.
@@ -106,10 +107,15 @@ using IslandObserver = std::function<Decision(const GenerationRecord&, const Mig
 // started with ForIsland(options, comm.rank()) (or read from that island's
 // checkpoint). Collective. Returns this island's Summary (a kFailure Summary
 // for invalid options, identical on every rank).
-Summary RunIsland(Problem& problem, GaState& state, const MemeticOptions& options, const IslandOptions& islands,
-                  Communicator& comm, const IslandObserver& observer = {});
-Summary RunIsland(Problem& problem, PsoState& state, const MemeticOptions& options, const IslandOptions& islands,
-                  Communicator& comm, const IslandObserver& observer = {});
+Summary RunIsland(Problem& problem, PopulationState& state, const MemeticOptions& options,
+                  const IslandOptions& islands, Communicator& comm, const IslandObserver& observer = {});
+// The same on a typed state (GaState, PsoState, ...), wrapped for the call.
+template <class T, class = std::enable_if_t<!std::is_same_v<T, PopulationState>>>
+Summary RunIsland(Problem& problem, T& state, const MemeticOptions& options, const IslandOptions& islands,
+                  Communicator& comm, const IslandObserver& observer = {}) {
+  return OnPopulationState(
+      state, [&](PopulationState& s) { return RunIsland(problem, s, options, islands, comm, observer); });
+}
 
 // The best (genome, fitness) over all islands, given each island's own best;
 // ties go to the lower island. Collective; the same result on every rank.

@@ -15,12 +15,17 @@
 // method is replayable from (seed, state); periodic refinements happen in
 // the driver between Tell() and the observer, so a checkpoint written by the
 // observer already contains them.
+//
+// The driver is written once, on PopulationState (state.hpp); which global
+// algorithm a method runs, its options and its state come from the registry
+// (optimizers/src/registry.cpp): StartState() and InitialBatchSize() below.
 #pragma once
 
 #include "flctune/optimizers/ga.hpp"
 #include "flctune/optimizers/nlopt_refine.hpp"
 #include "flctune/optimizers/problem.hpp"
 #include "flctune/optimizers/pso.hpp"
+#include "flctune/optimizers/state.hpp"
 #include "flctune/optimizers/types.hpp"
 
 namespace flctune::opt {
@@ -38,20 +43,39 @@ struct MemeticOptions {
 };
 std::optional<std::string> Validate(const MemeticOptions& options);
 
+// A fresh state of options.method's global algorithm (its options in
+// `options`: ga, pso, ...); `initial` genomes take the first slots of the
+// initial population. Throws std::invalid_argument on invalid options,
+// bounds or initial genomes.
+PopulationState StartState(const MemeticOptions& options, const Bounds& bounds, const Batch& initial = {});
+// The size of the initial population (generation 0's batch) of
+// options.method on a problem of `dimension` genes.
+int InitialBatchSize(const MemeticOptions& options, std::size_t dimension);
+
 // Runs options.method from scratch. Never throws for bad options (kFailure Summary).
 Summary Optimize(Problem& problem, const MemeticOptions& options, const Observer& observer = {});
-// Continues a state (fresh from Start() or read from a checkpoint) with the
-// refinement schedule of `options` (its method must match the state type:
-// kGa/kGaNlopt for GaState, kPso/kPsoNlopt for PsoState).
-Summary Optimize(Problem& problem, GaState& state, const MemeticOptions& options, const Observer& observer = {});
-Summary Optimize(Problem& problem, PsoState& state, const MemeticOptions& options, const Observer& observer = {});
+// Continues a state (fresh from StartState() or read from a checkpoint) with
+// the refinement schedule of `options`; options.method's algorithm must be
+// the state's (else a kFailure Summary: "... cannot continue a GaState").
+Summary Optimize(Problem& problem, PopulationState& state, const MemeticOptions& options,
+                 const Observer& observer = {});
 
 // One memetic step for a caller that drives generations itself (the campaign
 // layer): refines state.best_x() with `options` (its evaluations go through
 // `problem`, BatchKind::kRefinement, generation = state.generation()) and
 // injects the result (Lamarckian), counting the evaluations in the state.
 // Returns the refinement's Summary. Throws std::logic_error before generation 0.
-Summary RefineIncumbent(Problem& problem, GaState& state, const NloptOptions& options);
-Summary RefineIncumbent(Problem& problem, PsoState& state, const NloptOptions& options);
+Summary RefineIncumbent(Problem& problem, PopulationState& state, const NloptOptions& options);
+
+// The same on a typed state (GaState, PsoState, ...), which is wrapped as a
+// PopulationState for the call and holds the result afterwards.
+template <class T, class = std::enable_if_t<!std::is_same_v<T, PopulationState>>>
+Summary Optimize(Problem& problem, T& state, const MemeticOptions& options, const Observer& observer = {}) {
+  return OnPopulationState(state, [&](PopulationState& s) { return Optimize(problem, s, options, observer); });
+}
+template <class T, class = std::enable_if_t<!std::is_same_v<T, PopulationState>>>
+Summary RefineIncumbent(Problem& problem, T& state, const NloptOptions& options) {
+  return OnPopulationState(state, [&](PopulationState& s) { return RefineIncumbent(problem, s, options); });
+}
 
 }  // namespace flctune::opt

@@ -82,6 +82,7 @@ Specs PsoSpecs();
 
 class PsoState {
  public:
+  static constexpr const char* kFormat = "flctune.opt.pso_state";  // ToJson()'s "format"
   // `initial` positions (inside the box, at most swarm_size) take the first
   // particles. Throws std::invalid_argument on invalid options, bounds or initial positions.
   static PsoState Start(const Bounds& bounds, const PsoOptions& options, const Batch& initial = {});
@@ -112,6 +113,7 @@ class PsoState {
   const PsoOptions& options() const { return options_; }
   const Bounds& bounds() const { return bounds_; }
   double elapsed_s() const { return progress_.history.empty() ? 0.0 : progress_.history.back().elapsed_s; }
+  std::uint64_t seed() const { return options_.seed; }
 
   // "format": "flctune.opt.pso_state", "version": 1. FromJson throws
   // std::invalid_argument naming the field.

@@ -121,5 +121,9 @@ struct Specs {
 enum class Method { kGa, kPso, kGaNlopt, kPsoNlopt };
 std::string ToString(Method m);
 std::optional<Method> MethodFromString(const std::string& s);
+// The global algorithm of a method: ToString(m) without "+nlopt" ("ga" for kGaNlopt).
+std::string GlobalAlgorithm(Method m);
+// Whether the method refines with NLopt (the "+nlopt" methods).
+bool UsesNlopt(Method m);
 
 }  // namespace flctune::opt

@@ -1,0 +1,74 @@
+// The registry of population-based algorithms: the only place that lists
+// them. A new algorithm X adds its options to MemeticOptions, its names to
+// Method (types.hpp) and one entry here; the memetic driver, the island
+// model and the campaign layer need no change.
+#include "registry.hpp"
+
+#include <stdexcept>
+
+#include "flctune/optimizers/ga.hpp"
+#include "flctune/optimizers/pso.hpp"
+
+namespace flctune::opt {
+
+namespace internal {
+
+const std::vector<AlgorithmEntry>& Algorithms() {
+  static const std::vector<AlgorithmEntry> entries = {
+      {"ga", "GaState", GaState::kFormat, [](const MemeticOptions& o) { return Validate(o.ga); },
+       [](const MemeticOptions& o, const Bounds& b, const Batch& initial) {
+         return PopulationState(GaState::Start(b, o.ga, initial));
+       },
+       [](const nlohmann::json& j) { return PopulationState(GaState::FromJson(j)); },
+       [](const MemeticOptions& o, std::size_t) { return o.ga.population_size; },
+       [](MemeticOptions& o, const std::function<std::uint64_t(std::uint64_t)>& f) { o.ga.seed = f(o.ga.seed); }},
+      {"pso", "PsoState", PsoState::kFormat, [](const MemeticOptions& o) { return Validate(o.pso); },
+       [](const MemeticOptions& o, const Bounds& b, const Batch& initial) {
+         return PopulationState(PsoState::Start(b, o.pso, initial));
+       },
+       [](const nlohmann::json& j) { return PopulationState(PsoState::FromJson(j)); },
+       [](const MemeticOptions& o, std::size_t) { return o.pso.swarm_size; },
+       [](MemeticOptions& o, const std::function<std::uint64_t(std::uint64_t)>& f) { o.pso.seed = f(o.pso.seed); }},
+  };
+  return entries;
+}
+
+const AlgorithmEntry& EntryFor(Method m) {
+  const std::string name = GlobalAlgorithm(m);
+  for (const AlgorithmEntry& e : Algorithms()) {
+    if (name == e.name) return e;
+  }
+  throw std::logic_error("optimizers: no registered algorithm '" + name + "'");
+}
+
+const AlgorithmEntry* EntryForFormat(const std::string& format) {
+  for (const AlgorithmEntry& e : Algorithms()) {
+    if (format == e.format) return &e;
+  }
+  return nullptr;
+}
+
+}  // namespace internal
+
+PopulationState PopulationState::FromJson(const nlohmann::json& j) {
+  const std::string format = j.is_object() && j.contains("format") && j.at("format").is_string()
+                                 ? j.at("format").get<std::string>()
+                                 : std::string();
+  const internal::AlgorithmEntry* e = internal::EntryForFormat(format);
+  if (!e) {
+    std::string known;
+    for (const internal::AlgorithmEntry& a : internal::Algorithms()) known += std::string(known.empty() ? "" : ", ") + a.format;
+    throw std::invalid_argument("PopulationState: format '" + format + "' is not an optimizer state (" + known + ")");
+  }
+  return e->from_json(j);
+}
+
+PopulationState StartState(const MemeticOptions& options, const Bounds& bounds, const Batch& initial) {
+  return internal::EntryFor(options.method).start(options, bounds, initial);
+}
+
+int InitialBatchSize(const MemeticOptions& options, std::size_t dimension) {
+  return internal::EntryFor(options.method).initial_batch_size(options, dimension);
+}
+
+}  // namespace flctune::opt
