@@ -417,7 +417,7 @@ void ReadOptimizer(Reader& root, CampaignConfig& c, const std::string& file) {
   std::string method;
   if (r.String("method", method)) {
     auto parsed = opt::MethodFromString(method);
-    if (!parsed) r.Fail("method", "'" + method + "' is not a method (ga, pso, ga+nlopt, pso+nlopt)");
+    if (!parsed) r.Fail("method", "'" + method + "' is not a method (ga, pso, cmaes, ga+nlopt, pso+nlopt, cmaes+nlopt)");
     m.method = *parsed;
   }
   if (r.Int("refine_every", m.refine_every)) {
@@ -464,6 +464,18 @@ void ReadOptimizer(Reader& root, CampaignConfig& c, const std::string& file) {
     p.Double("max_velocity_fraction", m.pso.max_velocity_fraction);
     p.Finish();
     if (auto e = opt::Validate(m.pso)) throw ParseError(file, p.TableLine(), "optimizer.pso: " + *e);
+  }
+  if (const toml::table* ct = r.Table("cmaes")) {
+    Reader k(*ct, "optimizer.cmaes", file);
+    k.Int("population_size", m.cmaes.population_size);
+    k.Double("sigma0", m.cmaes.sigma0);
+    k.Int("max_restarts", m.cmaes.max_restarts);
+    k.Double("population_growth", m.cmaes.population_growth);
+    k.Double("tol_fun", m.cmaes.tol_fun);
+    k.Double("tol_x", m.cmaes.tol_x);
+    k.Double("max_condition", m.cmaes.max_condition);
+    k.Finish();
+    if (auto e = opt::Validate(m.cmaes)) throw ParseError(file, k.TableLine(), "optimizer.cmaes: " + *e);
   }
   if (const toml::table* nt = r.Table("nlopt")) {
     Reader n(*nt, "optimizer.nlopt", file);
@@ -677,6 +689,7 @@ CampaignConfig ParseCampaign(const std::string& text, const std::string& file, c
   ReadBudget(r, c, file);
   c.optimizer.ga.seed = c.seed;
   c.optimizer.pso.seed = c.seed;
+  c.optimizer.cmaes.seed = c.seed;
   if (const toml::table* rt = r.Table("report")) {
     Reader rep(*rt, "report", file);
     if (rep.Int("trajectories", c.report_trajectories)) {
@@ -869,6 +882,10 @@ std::string WriteResolvedCampaign(const CampaignConfig& c, bool include_threads)
     << "\ninertia_start = " << F(m.pso.inertia_start) << "\ninertia_end = " << F(m.pso.inertia_end)
     << "\ninertia_generations = " << m.pso.inertia_generations << "\ntopology = " << Quote(opt::ToString(m.pso.topology))
     << "\nring_radius = " << m.pso.ring_radius << "\nmax_velocity_fraction = " << F(m.pso.max_velocity_fraction) << "\n";
+  o << "\n[optimizer.cmaes]\npopulation_size = " << m.cmaes.population_size << "\nsigma0 = " << F(m.cmaes.sigma0)
+    << "\nmax_restarts = " << m.cmaes.max_restarts << "\npopulation_growth = " << F(m.cmaes.population_growth)
+    << "\ntol_fun = " << F(m.cmaes.tol_fun) << "\ntol_x = " << F(m.cmaes.tol_x)
+    << "\nmax_condition = " << F(m.cmaes.max_condition) << "\n";
   o << "\n[optimizer.nlopt]\nalgorithm = " << Quote(opt::ToString(m.nlopt.algorithm))
     << "\nmax_evaluations = " << m.nlopt.max_evaluations << "\nftol_rel = " << F(m.nlopt.ftol_rel)
     << "\nxtol_rel = " << F(m.nlopt.xtol_rel) << "\ninitial_step_fraction = " << F(m.nlopt.initial_step_fraction)

@@ -6,6 +6,7 @@
 
 #include <stdexcept>
 
+#include "flctune/optimizers/cmaes.hpp"
 #include "flctune/optimizers/ga.hpp"
 #include "flctune/optimizers/pso.hpp"
 
@@ -29,6 +30,13 @@ const std::vector<AlgorithmEntry>& Algorithms() {
        [](const nlohmann::json& j) { return PopulationState(PsoState::FromJson(j)); },
        [](const MemeticOptions& o, std::size_t) { return o.pso.swarm_size; },
        [](MemeticOptions& o, const std::function<std::uint64_t(std::uint64_t)>& f) { o.pso.seed = f(o.pso.seed); }},
+      {"cmaes", "CmaesState", CmaesState::kFormat, [](const MemeticOptions& o) { return Validate(o.cmaes); },
+       [](const MemeticOptions& o, const Bounds& b, const Batch& initial) {
+         return PopulationState(CmaesState::Start(b, o.cmaes, initial));
+       },
+       [](const nlohmann::json& j) { return PopulationState(CmaesState::FromJson(j)); },
+       [](const MemeticOptions& o, std::size_t n) { return CmaesPopulationSize(o.cmaes, n); },
+       [](MemeticOptions& o, const std::function<std::uint64_t(std::uint64_t)>& f) { o.cmaes.seed = f(o.cmaes.seed); }},
   };
   return entries;
 }

@@ -31,7 +31,8 @@ std::optional<std::string> Validate(const StoppingOptions& s) {
 namespace {
 constexpr const char* kTerminationNames[] = {"converged",  "max_generations", "max_evaluations", "max_wall_time",
                                              "stagnation", "user_stop",       "local_converged", "failure"};
-constexpr const char* kMethodNames[] = {"ga", "pso", "ga+nlopt", "pso+nlopt"};
+constexpr const char* kMethodNames[] = {"ga", "pso", "ga+nlopt", "pso+nlopt", "cmaes", "cmaes+nlopt"};
+constexpr int kMethods = static_cast<int>(sizeof kMethodNames / sizeof kMethodNames[0]);
 }  // namespace
 
 std::string ToString(Termination t) { return kTerminationNames[static_cast<int>(t)]; }
@@ -43,7 +44,7 @@ std::optional<Termination> TerminationFromString(const std::string& s) {
 }
 std::string ToString(Method m) { return kMethodNames[static_cast<int>(m)]; }
 std::optional<Method> MethodFromString(const std::string& s) {
-  for (int i = 0; i < 4; ++i) {
+  for (int i = 0; i < kMethods; ++i) {
     if (s == kMethodNames[i]) return static_cast<Method>(i);
   }
   return std::nullopt;

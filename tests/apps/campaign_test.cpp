@@ -174,6 +174,32 @@ TEST(Tune, InterruptedRunExitsNonZeroWithCheckpointAndResumes) {
   ExpectSameOutputs(Reference(), d);
 }
 
+TEST(Tune, CmaesCampaignKilledOnTwoThreadsResumesToTheBytesOfOneThread) {
+  // method = "cmaes+nlopt" goes through the same campaign loop as the GA:
+  // a SIGKILL on 2 threads, a resume on 1, the bytes of an uninterrupted run on 1.
+  const std::vector<std::string> set = {"--set", "optimizer.method=\"cmaes+nlopt\"", "--set", "budget.generations=5",
+                                        "--set", "optimizer.nlopt.max_evaluations=6"};
+  const fs::path ref = TempRoot() / "cmaes-reference";
+  std::vector<std::string> args = {"--threads", "1"};
+  args.insert(args.end(), set.begin(), set.end());
+  ASSERT_EQ(Tune(ref, args), 0) << Slurp(ref.string() + ".log.err");
+  const nlohmann::json done = opt::ReadCheckpoint((ref / "checkpoint.json").string());
+  EXPECT_EQ(done["optimizer"]["format"], "flctune.opt.cmaes_state");
+  EXPECT_EQ(done["method"], "cmaes+nlopt");
+
+  const fs::path d = TempRoot() / "cmaes-killed";
+  std::vector<std::string> run = {"tune", kTiny, "--out", d.string(), "--threads", "2"};
+  run.insert(run.end(), set.begin(), set.end());
+  const pid_t pid = Spawn(run, d.string() + ".log");
+  ASSERT_TRUE(WaitFor(d / "checkpoint.json", pid));
+  ::kill(pid, SIGKILL);
+  Wait(pid);
+  args = {"--resume", "--threads", "1"};
+  args.insert(args.end(), set.begin(), set.end());
+  ASSERT_EQ(Tune(d, args), 0) << Slurp(d.string() + ".log.err");
+  ExpectSameOutputs(ref, d);
+}
+
 TEST(Tune, RunDirectoryRules) {
   const fs::path& d = Reference();
   // An existing run directory is never overwritten without --force.

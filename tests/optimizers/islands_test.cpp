@@ -192,10 +192,11 @@ TEST(Islands, SeedsAreKeyedByIslandAndIslandZeroKeepsTheSeed) {
   const MemeticOptions o = ForIsland(Ga(42), 3);
   EXPECT_EQ(o.ga.seed, IslandSeed(42, 3));
   EXPECT_EQ(o.pso.seed, IslandSeed(42, 3));
+  EXPECT_EQ(o.cmaes.seed, IslandSeed(42, 3));
 }
 
 TEST(Islands, OneIslandIsExactlyTheSingleProcessRun) {
-  for (Method m : {Method::kGa, Method::kGaNlopt, Method::kPso}) {
+  for (Method m : {Method::kGa, Method::kGaNlopt, Method::kPso, Method::kCmaes, Method::kCmaesNlopt}) {
     MemeticOptions o = Ga();
     o.method = m;
     o.nlopt.max_evaluations = 30;
@@ -209,7 +210,7 @@ TEST(Islands, OneIslandIsExactlyTheSingleProcessRun) {
       PsoState state = PsoState::Start(p.bounds(), ForIsland(o, 0).pso);
       s = RunIsland(p, state, ForIsland(o, 0), IslandOptions{}, one);
     } else {
-      GaState state = GaState::Start(p.bounds(), ForIsland(o, 0).ga);
+      PopulationState state = StartState(ForIsland(o, 0), p.bounds());  // any algorithm, through the registry
       s = RunIsland(p, state, ForIsland(o, 0), IslandOptions{}, one);
     }
     EXPECT_EQ(s.termination, reference.termination) << ToString(m);
@@ -247,6 +248,26 @@ TEST(Islands, RingMigratesTheBestAtFixedGenerationsAndIsRepeatable) {
   EXPECT_GT(accepted, 0) << "no migrant was ever better than a worst individual: the test proves little";
   // Islands start differently (their own seeds); by the last migration
   // they may well share the champion.
+  EXPECT_NE(a[0].summary.history.front().best_f, a[1].summary.history.front().best_f);
+}
+
+TEST(Islands, CmaesIslandsMigrateThroughTheGenericStateAndAreRepeatable) {
+  // CMA-ES on islands needs nothing of its own: PopulationState and the
+  // registry carry it. Migrants are queued for the next generation's samples.
+  MemeticOptions o = Ga();
+  o.method = Method::kCmaes;
+  IslandOptions isl;
+  isl.migration_interval = 3;
+  const auto start = [](const MemeticOptions& mine, int) { return StartState(mine, Rastrigin().bounds()); };
+  const auto a = Archipelago<PopulationState>(3, o, isl, start);
+  const auto b = Archipelago<PopulationState>(3, o, isl, start);
+  for (int r = 0; r < 3; ++r) {
+    const IslandOutcome& x = a[static_cast<std::size_t>(r)];
+    EXPECT_EQ(x.summary.generations, 12);
+    ASSERT_EQ(x.migrations.size(), 4u);
+    EXPECT_EQ(x.migrations.front().accepted, 2) << "CMA-ES queues every migrant (lambda - 1 places)";
+    EXPECT_TRUE(CmaesState::FromJson(x.state) == CmaesState::FromJson(b[static_cast<std::size_t>(r)].state));
+  }
   EXPECT_NE(a[0].summary.history.front().best_f, a[1].summary.history.front().best_f);
 }
 

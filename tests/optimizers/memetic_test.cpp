@@ -129,11 +129,14 @@ TEST(Memetic, RefineIncumbentForACallerDrivenLoop) {
 }
 
 TEST(Method, StringsOfTheCampaignToml) {
-  for (Method m : {Method::kGa, Method::kPso, Method::kGaNlopt, Method::kPsoNlopt}) {
+  for (Method m : {Method::kGa, Method::kPso, Method::kGaNlopt, Method::kPsoNlopt, Method::kCmaes, Method::kCmaesNlopt}) {
     EXPECT_EQ(*MethodFromString(ToString(m)), m);
   }
   EXPECT_EQ(ToString(Method::kPsoNlopt), "pso+nlopt");
-  EXPECT_FALSE(MethodFromString("cmaes"));
+  EXPECT_EQ(GlobalAlgorithm(Method::kCmaesNlopt), "cmaes");
+  EXPECT_TRUE(UsesNlopt(Method::kCmaesNlopt));
+  EXPECT_FALSE(UsesNlopt(Method::kCmaes));
+  EXPECT_FALSE(MethodFromString("cma-es"));
 }
 
 }  // namespace

@@ -16,8 +16,8 @@
 //   [robot]       RobotDef fields (radius_m, max_v_mps, ...)
 //   [sensor]      preset = "near" | "far" | "lidar", then SensorDef fields
 //   [fitness]     aggregate = "mean" | "cvar", cvar_alpha, sensor_noise, [fitness.weights]
-//   [optimizer]   method = "ga" | "pso" | "ga+nlopt" | "pso+nlopt", refine_every,
-//                 refine_at_end, seed_with_template, [optimizer.ga], [optimizer.pso], [optimizer.nlopt]
+//   [optimizer]   method = "ga" | "pso" | "cmaes" | "ga+nlopt" | "pso+nlopt" | "cmaes+nlopt", refine_every,
+//                 refine_at_end, seed_with_template, [optimizer.ga], [optimizer.pso], [optimizer.cmaes], [optimizer.nlopt]
 //   [budget]      generations, evaluations, wall_time_s, stagnation_generations, stagnation_tolerance
 //   [report]      trajectories = 3
 //   [islands]     migration_interval, migrants, topology = "ring" | "fully_connected"

@@ -1,5 +1,6 @@
-// One entry point for the campaign's optimizer.method: "ga", "pso",
-// "ga+nlopt", "pso+nlopt" (global search, optionally with NLopt refinement).
+// One entry point for the campaign's optimizer.method: "ga", "pso", "cmaes",
+// "ga+nlopt", "pso+nlopt", "cmaes+nlopt" (global search, optionally with
+// NLopt refinement).
 //
 // Model (method X+nlopt; B = stopping.max_evaluations, R = nlopt.max_evaluations):
 //   global stage: Run X with stopping, its budget reduced to B - R when
@@ -21,6 +22,7 @@
 // (optimizers/src/registry.cpp): StartState() and InitialBatchSize() below.
 #pragma once
 
+#include "flctune/optimizers/cmaes.hpp"
 #include "flctune/optimizers/ga.hpp"
 #include "flctune/optimizers/nlopt_refine.hpp"
 #include "flctune/optimizers/problem.hpp"
@@ -34,6 +36,7 @@ struct MemeticOptions {
   Method method = Method::kGa;  // default "ga"
   GaOptions ga;                 // used by kGa, kGaNlopt
   PsoOptions pso;               // used by kPso, kPsoNlopt
+  CmaesOptions cmaes;           // used by kCmaes, kCmaesNlopt
   NloptOptions nlopt;           // used by the +nlopt methods
   // Refine the incumbent after every K-th generation; 0 = only at the end. >= 0; default 0.
   int refine_every = 0;

@@ -117,8 +117,9 @@ struct Specs {
   bool parallel_evaluation = true;   // evaluates batches larger than one
 };
 
-// "ga", "pso", "ga+nlopt", "pso+nlopt" (the campaign TOML's optimizer.method).
-enum class Method { kGa, kPso, kGaNlopt, kPsoNlopt };
+// "ga", "pso", "ga+nlopt", "pso+nlopt", "cmaes", "cmaes+nlopt" (the campaign
+// TOML's optimizer.method).
+enum class Method { kGa, kPso, kGaNlopt, kPsoNlopt, kCmaes, kCmaesNlopt };
 std::string ToString(Method m);
 std::optional<Method> MethodFromString(const std::string& s);
 // The global algorithm of a method: ToString(m) without "+nlopt" ("ga" for kGaNlopt).
