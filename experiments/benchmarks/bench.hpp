@@ -15,5 +15,6 @@ int RunFuzzy(const Args& args);
 int RunOptimizers(const Args& args);
 
 int RunRollout(const Args& args);
+int RunTuning(const Args& args);
 
 }  // namespace flctune::bench

@@ -1,6 +1,7 @@
 // flctune-bench [SUITE] [--json] ...
 //   (no suite)  fuzzy: the paper's TSK engines and a Mamdani engine vs fuzzylite
-//   optimizers  GA/PSO vs pagmo2 at equal budgets, optimizer overhead
+//   optimizers  GA/PSO/CMA-ES vs pagmo2 at equal budgets, optimizer overhead
+//   tuning      every method on the quick campaign's objective vs pagmo2 (validation-best, test success)
 //   rollout     simulator real-time factor and thread scaling
 #include <iostream>
 #include <map>
@@ -21,6 +22,7 @@ int main(int argc, char** argv) {
       {"fuzzy", &flctune::bench::RunFuzzy},
       {"rollout", &flctune::bench::RunRollout},
       {"optimizers", &flctune::bench::RunOptimizers},
+      {"tuning", &flctune::bench::RunTuning},
   };
   const auto it = suites.find(suite);
   if (it == suites.end()) {

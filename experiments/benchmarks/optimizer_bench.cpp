@@ -9,12 +9,16 @@
 //   pso.topology (gbest|ring), pso.variant (constriction|inertia), pso.chi, pso.c (c1 = c2).
 //
 // Quality at equal evaluation budgets: median (over seeds) best value of our
-// GA vs pagmo::sga and our PSO vs pagmo::pso, pagmo::cmaes as a reference
-// line, on the shifted test functions of test_functions.hpp in 10 and 30
+// GA vs pagmo::sga, our PSO vs pagmo::pso and our CMA-ES vs pagmo::cmaes, on
+// the shifted test functions of test_functions.hpp in 10 and 30
 // dimensions. Every method gets the same budget B = 1000 * n evaluations
 // (population/swarm 40 for all but CMA-ES, which uses its default lambda):
 // pagmo runs gen = B/40 - 1 generations (40 + gen * 40 evaluations, counted
 // by pagmo's own fevals), our methods get max_evaluations = pagmo's fevals.
+// CMA-ES: both lambda = 4 + floor(3 ln n); pagmo's cmaes (sigma0 0.5, bounds
+// forced, no restarts) gets B / lambda - 1 generations and may stop earlier
+// at its ftol/xtol 1e-6; ours (defaults: sigma0 0.3, IPOP) gets the same
+// B = the sga's fevals.
 // Both sides use their documented defaults, no per-function tuning.
 //
 // Overhead: the optimizer's own time per evaluation with a trivial fitness
@@ -36,6 +40,7 @@
 #include <pagmo/problem.hpp>
 
 #include "bench.hpp"
+#include "flctune/optimizers/cmaes.hpp"
 #include "flctune/optimizers/ga.hpp"
 #include "flctune/optimizers/pso.hpp"
 #include "flctune/optimizers/test_functions.hpp"
@@ -153,6 +158,7 @@ int RunOptimizers(const Args& args) {
   std::uint64_t overhead_evals = 400000;
   opt::GaOptions ga_options;
   opt::PsoOptions pso_options;
+  opt::CmaesOptions cmaes_options;
   std::vector<std::string> settings;
   for (std::size_t i = 0; i < args.size(); ++i) {
     const std::string& a = args[i];
@@ -210,10 +216,10 @@ int RunOptimizers(const Args& args) {
       for (const auto& setting : settings) std::printf(" %s", setting.c_str());
       std::printf("\n");
     }
-    std::printf("%-14s %7s %12s %12s %12s %12s %12s  %s\n", "function", "budget", "ours GA", "pagmo sga", "ours PSO",
-                "pagmo pso", "pagmo cmaes", "verdict");
+    std::printf("%-14s %7s %12s %12s %12s %12s %12s %12s  %s\n", "function", "budget", "ours GA", "pagmo sga",
+                "ours PSO", "pagmo pso", "ours CMA-ES", "pagmo cmaes", "verdict");
   }
-  int ga_wins = 0, ga_losses = 0, pso_wins = 0, pso_losses = 0, rows = 0;
+  int ga_wins = 0, ga_losses = 0, pso_wins = 0, pso_losses = 0, cma_wins = 0, cma_losses = 0, rows = 0;
   const TestFunctionKind kinds[] = {TestFunctionKind::kSphere, TestFunctionKind::kRosenbrock,
                                     TestFunctionKind::kRastrigin, TestFunctionKind::kAckley,
                                     TestFunctionKind::kGriewank};
@@ -222,7 +228,7 @@ int RunOptimizers(const Args& args) {
       const TestFunction f = TestFunction::Make(kind, static_cast<std::size_t>(n));
       const unsigned pop = 40;
       const unsigned gen = static_cast<unsigned>(1000 * n / pop - 1);
-      std::vector<double> ga, sga, pso, ppso, cma;
+      std::vector<double> ga, sga, pso, ppso, cma, ours_cma;
       std::uint64_t budget = 0;
       for (int s = 0; s < seeds; ++s) {
         const unsigned seed = 1000u + static_cast<unsigned>(s);
@@ -251,6 +257,13 @@ int RunOptimizers(const Args& args) {
         po.seed = seed;
         stop.max_evaluations = ev_pso;
         const opt::Summary b = opt::Run(p2, po, stop);
+        opt::Problem p3(f, f.name());
+        p3.set_threads(1);
+        opt::CmaesOptions co = cmaes_options;
+        co.seed = seed;
+        stop.max_evaluations = ev_sga;
+        const opt::Summary c = opt::Run(p3, co, stop);
+        ours_cma.push_back(c.best_f);
         ga.push_back(a.best_f);
         sga.push_back(f_sga);
         pso.push_back(b.best_f);
@@ -258,14 +271,16 @@ int RunOptimizers(const Args& args) {
         cma.push_back(f_cma);
       }
       const double m_ga = Median(ga), m_sga = Median(sga), m_pso = Median(pso), m_ppso = Median(ppso),
-                   m_cma = Median(cma);
+                   m_cma = Median(cma), m_ours_cma = Median(ours_cma);
       // Verdict per pair: "better" when our median is lower by more than 1e-12
       // relative, "worse" when higher, "tie" otherwise (both at 0, say).
       auto verdict = [](double ours, double theirs) {
         const double tol = 1e-12 * std::max({1.0, std::fabs(ours), std::fabs(theirs)});
         return ours < theirs - tol ? 1 : ours > theirs + tol ? -1 : 0;
       };
-      const int vg = verdict(m_ga, m_sga), vp = verdict(m_pso, m_ppso);
+      const int vg = verdict(m_ga, m_sga), vp = verdict(m_pso, m_ppso), vc = verdict(m_ours_cma, m_cma);
+      cma_wins += vc > 0;
+      cma_losses += vc < 0;
       ga_wins += vg > 0;
       ga_losses += vg < 0;
       pso_wins += vp > 0;
@@ -274,11 +289,12 @@ int RunOptimizers(const Args& args) {
       auto word = [](int v) { return v > 0 ? "better" : v < 0 ? "WORSE" : "tie"; };
       if (json) {
         out["rows"].push_back({{"function", f.name()}, {"budget", budget}, {"ga", m_ga}, {"pagmo_sga", m_sga},
-                               {"pso", m_pso}, {"pagmo_pso", m_ppso}, {"pagmo_cmaes", m_cma},
-                               {"ga_vs_sga", word(vg)}, {"pso_vs_pso", word(vp)}});
+                               {"pso", m_pso}, {"pagmo_pso", m_ppso}, {"cmaes", m_ours_cma}, {"pagmo_cmaes", m_cma},
+                               {"ga_vs_sga", word(vg)}, {"pso_vs_pso", word(vp)}, {"cmaes_vs_cmaes", word(vc)}});
       } else {
-        std::printf("%-14s %7llu %12.4g %12.4g %12.4g %12.4g %12.4g  GA %s, PSO %s\n", f.name().c_str(),
-                    static_cast<unsigned long long>(budget), m_ga, m_sga, m_pso, m_ppso, m_cma, word(vg), word(vp));
+        std::printf("%-14s %7llu %12.4g %12.4g %12.4g %12.4g %12.4g %12.4g  GA %s, PSO %s, CMA-ES %s\n",
+                    f.name().c_str(), static_cast<unsigned long long>(budget), m_ga, m_sga, m_pso, m_ppso, m_ours_cma,
+                    m_cma, word(vg), word(vp), word(vc));
       }
       std::fflush(stdout);
     }
@@ -316,7 +332,8 @@ int RunOptimizers(const Args& args) {
              u_ppso = us(t_ppso, fe_pso);
   if (json) {
     out["summary"] = {{"ga_better", ga_wins}, {"ga_worse", ga_losses}, {"pso_better", pso_wins},
-                      {"pso_worse", pso_losses}, {"rows", rows}};
+                      {"pso_worse", pso_losses}, {"cmaes_better", cma_wins}, {"cmaes_worse", cma_losses},
+                      {"cmaes_not_worse", rows - cma_losses}, {"rows", rows}};
     out["overhead_us_per_eval"] = {{"ga_cpu", u_ga.second},     {"ga_wall", u_ga.first},
                                    {"pagmo_sga_cpu", u_sga.second}, {"pagmo_sga_wall", u_sga.first},
                                    {"pso_cpu", u_pso.second},   {"pso_wall", u_pso.first},
@@ -326,6 +343,8 @@ int RunOptimizers(const Args& args) {
   } else {
     std::printf("\nGA vs pagmo::sga: better on %d of %d, worse on %d; PSO vs pagmo::pso: better on %d of %d, worse on %d\n",
                 ga_wins, rows, ga_losses, pso_wins, rows, pso_losses);
+    std::printf("CMA-ES vs pagmo::cmaes: better on %d of %d, worse on %d (target: no worse on >= 8 of 10: %s)\n",
+                cma_wins, rows, cma_losses, rows - cma_losses >= 8 * rows / 10 ? "met" : "MISSED");
     std::printf("\nOptimizer overhead per evaluation (trivial fitness, n = %zu, 1 thread, %llu evaluations),\n"
                 "CPU time (wall time in brackets; wall includes waiting for other jobs on a shared machine):\n",
                 trivial.n, static_cast<unsigned long long>(overhead_evals));
