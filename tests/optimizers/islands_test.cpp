@@ -138,6 +138,7 @@ MemeticOptions Ga(std::uint64_t seed = 3, int generations = 12) {
   o.ga.elites = 2;
   o.ga.seed = seed;
   o.pso.seed = seed;
+  o.cmaes.seed = seed;
   o.stopping.max_generations = generations;
   return o;
 }
