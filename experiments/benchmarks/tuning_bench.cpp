@@ -12,6 +12,8 @@
 //           budget.generations unlimited (pso: swarm 24 as quick_pso.toml; ga:
 //           quick.toml's population 24, elites 2; cmaes: its defaults,
 //           lambda = 11 for 12 genes). Run directories go to DIR/<method>-<seed>.
+//           "M@key=value;key=value" runs M with extra campaign overrides
+//           (e.g. "cmaes@optimizer.cmaes.sigma0=0.5"), reported under that name.
 //   pagmo:  pagmo_cmaes, pagmo_sga, pagmo_pso, pagmo_sade through a bench-only
 //           adapter of the same NavigationObjective: pagmo evaluates one genome
 //           at a time, the adapter keys evaluation k as (generation k / P, index
@@ -28,6 +30,7 @@
 // <method>_validation_median, <method>_test_success, best_ours_over_best_pagmo
 // (best of our validation medians / best of pagmo's; < 1 means ours is better).
 #include <algorithm>
+#include <cctype>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -170,8 +173,8 @@ Outcome RunPagmo(const std::string& method, const apps::CampaignConfig& c, const
   return o;
 }
 
-Outcome RunOurs(const std::string& method, const std::string& campaign, std::uint64_t seed, std::uint64_t budget,
-                const apps::CampaignInputs& in, const std::string& out_dir) {
+Outcome RunOurs(const std::string& method, const std::vector<std::string>& extras, const std::string& campaign,
+                std::uint64_t seed, std::uint64_t budget, const apps::CampaignInputs& in, const std::string& out_dir) {
   const auto t0 = std::chrono::steady_clock::now();
   apps::CampaignOverrides ov;
   ov.has_seed = true;
@@ -179,6 +182,7 @@ Outcome RunOurs(const std::string& method, const std::string& campaign, std::uin
   ov.set = {"optimizer.method=\"" + method + "\"", "budget.evaluations=" + std::to_string(budget),
             "budget.generations=100000", "report.trajectories=0"};
   if (method.rfind("pso", 0) == 0) ov.set.push_back("optimizer.pso.swarm_size=24");
+  for (const std::string& extra : extras) ov.set.push_back(extra);
   const apps::CampaignConfig c = apps::LoadCampaign(campaign, ov);
   apps::TuneOptions options;
   options.out_dir = out_dir;
@@ -230,7 +234,7 @@ int RunTuning(const Args& args) {
   }
   for (const std::string& m : methods) {
     if (m.rfind("pagmo_", 0) == 0 ? (m != "pagmo_cmaes" && m != "pagmo_sga" && m != "pagmo_pso" && m != "pagmo_sade")
-                                  : !opt::MethodFromString(m)) {
+                                  : !opt::MethodFromString(m.substr(0, m.find('@')))) {
       std::cerr << "flctune-bench tuning: unknown method '" << m << "'\n";
       return 2;
     }
@@ -267,8 +271,15 @@ int RunTuning(const Args& args) {
         o = RunPagmo(m, apps::LoadCampaign(campaign, ov), inputs, budget);
       } else {
         std::string dir_name = m;
-        std::replace(dir_name.begin(), dir_name.end(), '+', '_');
-        o = RunOurs(m, campaign, seed, budget, inputs,
+        for (char& ch : dir_name) {
+          if (!std::isalnum(static_cast<unsigned char>(ch)) && ch != '.' && ch != '-') ch = '_';
+        }
+        std::vector<std::string> extras;
+        if (m.find('@') != std::string::npos) {
+          std::stringstream in(m.substr(m.find('@') + 1));
+          for (std::string item; std::getline(in, item, ';');) extras.push_back(item);
+        }
+        o = RunOurs(m.substr(0, m.find('@')), extras, campaign, seed, budget, inputs,
                     (std::filesystem::path(out) / (dir_name + "-" + std::to_string(seed))).string());
       }
       validation.push_back(o.validation);
