@@ -1,6 +1,5 @@
 #include "flctune/apps/campaign.hpp"
 
-#include "flctune/apps/controller_file.hpp"
 
 #include <unistd.h>
 
@@ -15,6 +14,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "flctune/apps/controller_file.hpp"
 #include "campaign_internal.hpp"
 #include "flctune/base/atomic_file.hpp"
 #include "flctune/core/formats.hpp"

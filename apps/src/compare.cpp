@@ -1,6 +1,5 @@
 #include "flctune/apps/compare.hpp"
 
-#include "flctune/apps/controller_file.hpp"
 
 #include <cmath>
 #include <cstdio>
@@ -8,6 +7,7 @@
 #include <sstream>
 #include <stdexcept>
 
+#include "flctune/apps/controller_file.hpp"
 #include "flctune/apps/objective.hpp"
 #include "flctune/core/navigation.hpp"
 #include "flctune/sim/fuzzy_controller.hpp"

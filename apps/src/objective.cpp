@@ -1,6 +1,5 @@
 #include "flctune/apps/objective.hpp"
 
-#include "flctune/apps/controller_file.hpp"
 
 #include <algorithm>
 #include <chrono>
@@ -12,6 +11,7 @@
 
 #include <omp.h>
 
+#include "flctune/apps/controller_file.hpp"
 #include "flctune/base/random.hpp"
 
 namespace flctune::apps {

@@ -105,11 +105,12 @@ Outcome RunPagmo(const std::string& method, const apps::CampaignConfig& c, const
                  std::uint64_t budget) {
   const auto t0 = std::chrono::steady_clock::now();
   apps::ObjectiveSetup setup;
-  setup.codec = std::make_shared<const core::Codec>(in.codec);
+  setup.codec = std::make_shared<const apps::ControllerCodec>(in.codec);
   setup.train = in.train;
   setup.robot = c.robot;
   setup.sensor = c.sensor;
   setup.world = c.world;
+  setup.odometry = c.odometry;
   setup.fitness = c.fitness;
   setup.seed = c.seed;
   setup.threads = c.threads;
@@ -162,12 +163,15 @@ Outcome RunPagmo(const std::string& method, const apps::CampaignConfig& c, const
   co.robot = c.robot;
   co.sensor = c.sensor;
   co.world = c.world;
+  co.odometry = c.odometry;
   co.sensor_noise = c.fitness.sensor_noise;
   co.seed = apps::NoiseSeed(c.seed, apps::NoisePurpose::kTest);
   co.threads = c.threads;
   co.weights = c.fitness.weights;
   const apps::Comparison cmp =
-      apps::Compare({{"hand-made", in.template_engine}, {"tuned", in.codec.Decode(best_genome)}}, in.test, c.test.spec, co);
+      apps::Compare({{"hand-made", in.template_engine, in.template_pipeline},
+                     {"tuned", in.codec.Decode(best_genome), in.codec.DecodePipeline(best_genome)}},
+                    in.test, c.test.spec, co);
   o.test_success = cmp.rows.at(1).success.estimate;
   o.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   return o;
