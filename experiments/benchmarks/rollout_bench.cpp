@@ -219,8 +219,8 @@ int RunRollout(const Args& args) {
   // The large map: written, then loaded as a shared map would be.
   const bool temporary_map = map_dir.empty();
   if (temporary_map) {
-    char templ[] = "/tmp/flctune-bench-office-XXXXXX";
-    if (::mkdtemp(templ) == nullptr) {
+    std::string templ = (std::filesystem::temp_directory_path() / "flctune-bench-office-XXXXXX").string();
+    if (::mkdtemp(templ.data()) == nullptr) {
       std::cerr << "flctune-bench rollout: cannot create a temporary folder\n";
       return 2;
     }
