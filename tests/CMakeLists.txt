@@ -1,5 +1,5 @@
 # One GoogleTest executable per tests/<module>/<name>_test.cpp, so a test file
-# pins one source file (STYLE.md) and a broken file never hides the others.
+# pins one source file (tests mirror the modules) and a broken file never hides the others.
 find_package(GTest REQUIRED)
 include(GoogleTest)
 

@@ -57,7 +57,7 @@ std::vector<Term> Sectors() {
           T("Far", TermKind::kRamp, {1.0, 1.5})};
 }
 
-// A controller shaped like the paper's (DESIGN.md section 3): strong
+// A controller shaped like the paper's (configs/controllers/README.md): strong
 // partitions of edge ramps and triangles, TSK constants.
 Engine Navigation() {
   Engine e;

@@ -1,7 +1,7 @@
 // Statistics of `flctune compare`: intervals for rates and medians, paired
 // tests between two controllers run on the same episodes, effect sizes.
 //
-// What is used where (DESIGN.md section 7, issue 5):
+// What is used where (issue 5):
 //   success / collision / timeout rate  -> WilsonInterval (score interval)
 //   median time, median path ratio      -> BootstrapMedianInterval (percentile)
 //   cost, paired by episode             -> WilcoxonSignedRank (two-sided)

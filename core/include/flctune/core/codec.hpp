@@ -44,7 +44,7 @@
 //   Constants: value = lower + (upper - lower) * psi(gene) on the group's
 //   bounds, the same piecewise-linear psi.
 //
-// The fusion ramp (DESIGN.md section 3): the `fusion` output is decided by its
+// The fusion ramp (configs/controllers/README.md): the `fusion` output is decided by its
 // own rule block on `obstacle_distance`, so "tuning the fusion ramp" is a
 // breakpoint group on the input `obstacle_distance` (where x starts to fall),
 // optionally with a constant group on the output `fusion` (the levels of x).
@@ -158,7 +158,7 @@ struct TunableSpec {
   std::vector<std::string> Validate() const;
 };
 
-// The default spec of the paper's navigation controller (DESIGN.md section 3):
+// The default spec of the paper's navigation controller (configs/controllers/README.md):
 //   goal_heading  (symmetric around 0, shared breakpoints, +-0.25 of universe),
 //   goal_distance (shared breakpoints),
 //   sector_left + sector_center + sector_right (ONE shared set of genes),

@@ -1,6 +1,6 @@
 // The navigation controller: one fuzzy engine with the paper's schema, run
 // as a TFLC (goal tracking) and an OAFLC (obstacle avoidance) fused by a
-// weight x (DESIGN.md section 3; configs/controllers/README.md).
+// weight x (configs/controllers/README.md).
 //
 //   inputs   goal_distance [m], goal_heading [rad, + = goal to the left],
 //            sector_left, sector_center, sector_right [m, min depth of each

@@ -1,6 +1,6 @@
 // The TurtleBot2 (Kobuki) differential drive as plain data and pure functions.
 //
-// Model (one physics step of h seconds, DESIGN.md section 5):
+// Model (one physics step of h seconds):
 //
 //   command (v*, w*)                       from the controller, held for a control period
 //   1. clamp      v* to [-max_v, max_v], w* to [-max_w, max_w]

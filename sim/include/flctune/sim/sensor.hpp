@@ -1,7 +1,7 @@
 // Range sensors: the TurtleBot2's depth camera (Asus Xtion Pro Live, as a
 // laser scan from the depth image) and an optional 360-degree LiDAR.
 //
-// Model (one reading, DESIGN.md section 5)
+// Model (one reading)
 //   origin  = base pose + mount_x_m along the heading (the camera sits 0.087 m
 //             BEHIND the base centre, so mount_x_m = -0.087)
 //   ray i   = angle  -fov/2 + (i + 1/2) fov/num_rays  from the heading,
