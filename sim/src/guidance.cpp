@@ -123,8 +123,7 @@ void SmoothPath(const CostLayer& layer, const CostLayer* extra, std::vector<Vec2
     const int ix = base->CellX(q.x_m), iy = base->CellY(q.y_m);
     if (!base->Inside(ix, iy)) return 1000;
     const std::size_t i = base->Index(ix, iy);
-    if (base->lethal(i) + (extra ? extra->lethal(i) : 0u) > 0u) return 1000;
-    return std::min<std::uint32_t>(253, base->cost(i) + (extra ? extra->cost(i) : 0u));
+    return LethalCell(*base, extra, i) ? 1000u : CellCost(*base, extra, i);
   };
   std::size_t out = 1, anchor = 0;
   std::uint32_t limit = std::max(kSmoothCostFloor, cost_at(p[0]));
@@ -136,11 +135,11 @@ void SmoothPath(const CostLayer& layer, const CostLayer* extra, std::vector<Vec2
       const bool clear = TraverseCells(*base, a, b, [&](int ix, int iy) {
         if (!base->Inside(ix, iy)) return false;
         const std::size_t i = base->Index(ix, iy);
-        if (base->lethal(i) + (extra ? extra->lethal(i) : 0u) > 0u) {
+        if (LethalCell(*base, extra, i)) {
           // The start may sit in a lethal cell (escape); tolerate its own cell.
           return ix == base->CellX(p[0].x_m) && iy == base->CellY(p[0].y_m);
         }
-        return std::min<std::uint32_t>(253, base->cost(i) + (extra ? extra->cost(i) : 0u)) <= lim;
+        return CellCost(*base, extra, i) <= lim;
       });
       if (clear) continue;  // p[k] is skipped
     }
@@ -380,11 +379,14 @@ GuidanceOutput Guidance::Update(const Observation& o) {
     }
   };
 
+  // Path length from the projection (seg, u) to the goal.
+  const auto remaining_at = [&] { return remaining_[seg + 1] + (1.0 - u) * (remaining_[seg] - remaining_[seg + 1]); };
+
   bool need = !path_.found;
   if (path_.found) {
     project();
     progress_ = seg;
-    const double rem = remaining_[seg + 1] + (1.0 - u) * (remaining_[seg] - remaining_[seg + 1]);
+    const double rem = remaining_at();
     if (rem < best_remaining_m_ - 0.2) {
       best_remaining_m_ = rem;
       best_remaining_s_ = t;
@@ -406,7 +408,7 @@ GuidanceOutput Guidance::Update(const Observation& o) {
         need = !TraverseCells(*base, a, b, [&](int ix, int iy) {
           if (!base->Inside(ix, iy) || (std::abs(ix - rx) <= escape && std::abs(iy - ry) <= escape)) return true;
           const std::size_t i = base->Index(ix, iy);
-          return base->lethal(i) + (extra ? extra->lethal(i) : 0u) == 0u;
+          return !LethalCell(*base, extra, i);
         });
         if (remaining_[k] < horizon) break;
         a = b;
@@ -425,7 +427,7 @@ GuidanceOutput Guidance::Update(const Observation& o) {
 
   // The carrot: lookahead_m along the path from the nearest point.
   const std::vector<Vec2>& p = path_.points;
-  const double rem = remaining_[seg + 1] + (1.0 - u) * (remaining_[seg] - remaining_[seg + 1]);
+  const double rem = remaining_at();
   double left = options_.lookahead_m;
   Vec2 c{p[seg].x_m + u * (p[seg + 1].x_m - p[seg].x_m), p[seg].y_m + u * (p[seg + 1].y_m - p[seg].y_m)};
   for (std::size_t k = seg + 1; k < p.size(); ++k) {

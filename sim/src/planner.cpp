@@ -161,8 +161,8 @@ void Planner::PlanInto(const CostLayer& layer, const CostLayer* extra, Vec2 star
   const std::size_t s = layer.Index(sx, sy), goal_i = layer.Index(gx, gy);
   const int w = layer.width();
 
-  const auto lethal = [&](std::size_t i) { return layer.lethal(i) + (extra ? extra->lethal(i) : 0u) > 0u; };
-  const auto cost = [&](std::size_t i) { return std::min(kMaxCost, layer.cost(i) + (extra ? extra->cost(i) : 0u)); };
+  const auto lethal = [&](std::size_t i) { return LethalCell(layer, extra, i); };
+  const auto cost = [&](std::size_t i) { return CellCost(layer, extra, i); };
   // Passable, and at what factor per metre (0 = impassable).
   const auto factor = [&](int x, int y, std::size_t i) -> double {
     const double c = 1.0 + o.cost_weight * cost(i) / static_cast<double>(kMaxCost);

@@ -105,6 +105,17 @@ class CostLayer {
   std::vector<std::uint8_t> obstacle_;
 };
 
+// A cell as the planner sees it through one or two layers on the same grid
+// (a static map plus the observed layer, or one layer alone).
+inline bool LethalCell(const CostLayer& layer, const CostLayer* extra, std::size_t i) {
+  return layer.lethal(i) + (extra ? extra->lethal(i) : 0u) > 0u;
+}
+// The cell's cost, capped at 253 (the inscribed band's).
+inline std::uint32_t CellCost(const CostLayer& layer, const CostLayer* extra, std::size_t i) {
+  const std::uint32_t c = layer.cost(i) + (extra ? extra->cost(i) : 0u);
+  return c < 253u ? c : 253u;
+}
+
 struct PlanResult {
   bool found = false;
   std::vector<Vec2> points;  // start (exact), cell centres, goal (exact)
