@@ -115,20 +115,6 @@ Bookkeeping Bookkeeping::FromJson(const nlohmann::json& j) {
   return b;
 }
 
-NavigationObjective MakeObjective(const CampaignConfig& c, const CampaignInputs& in) {
-  ObjectiveSetup setup;
-  setup.codec = std::make_shared<const ControllerCodec>(in.codec);
-  setup.train = in.train;
-  setup.robot = c.robot;
-  setup.sensor = c.sensor;
-  setup.world = c.world;
-  setup.odometry = c.odometry;
-  setup.fitness = c.fitness;
-  setup.seed = c.seed;
-  setup.threads = c.threads;
-  return NavigationObjective(setup);
-}
-
 double Validate(const NavigationObjective& objective, const CampaignInputs& in, std::uint64_t validation_seed,
                 const std::vector<double>& genome, ValidationCache& cache) {
   if (genome != cache.genome) {
@@ -410,6 +396,20 @@ void WriteOutputs(const CampaignConfig& c, const CampaignInputs& in, const Navig
 }
 
 }  // namespace internal
+
+NavigationObjective MakeObjective(const CampaignConfig& c, const CampaignInputs& in) {
+  ObjectiveSetup setup;
+  setup.codec = std::make_shared<const ControllerCodec>(in.codec);
+  setup.train = in.train;
+  setup.robot = c.robot;
+  setup.sensor = c.sensor;
+  setup.world = c.world;
+  setup.odometry = c.odometry;
+  setup.fitness = c.fitness;
+  setup.seed = c.seed;
+  setup.threads = c.threads;
+  return NavigationObjective(setup);
+}
 
 namespace {
 

@@ -86,9 +86,6 @@ struct Bookkeeping {
   static Bookkeeping FromJson(const nlohmann::json& j);
 };
 
-// The objective of a campaign (training set, seed, threads of the config).
-NavigationObjective MakeObjective(const CampaignConfig& c, const CampaignInputs& in);
-
 // Validation cost of `genome` on the validation set with the fixed
 // validation noise, through `cache`.
 double Validate(const NavigationObjective& objective, const CampaignInputs& in, std::uint64_t validation_seed,

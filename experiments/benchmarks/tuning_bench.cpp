@@ -104,17 +104,7 @@ struct PagmoNavigation {
 Outcome RunPagmo(const std::string& method, const apps::CampaignConfig& c, const apps::CampaignInputs& in,
                  std::uint64_t budget) {
   const auto t0 = std::chrono::steady_clock::now();
-  apps::ObjectiveSetup setup;
-  setup.codec = std::make_shared<const apps::ControllerCodec>(in.codec);
-  setup.train = in.train;
-  setup.robot = c.robot;
-  setup.sensor = c.sensor;
-  setup.world = c.world;
-  setup.odometry = c.odometry;
-  setup.fitness = c.fitness;
-  setup.seed = c.seed;
-  setup.threads = c.threads;
-  const auto objective = std::make_shared<const apps::NavigationObjective>(setup);
+  const auto objective = std::make_shared<const apps::NavigationObjective>(apps::MakeObjective(c, in));
   const unsigned seed = static_cast<unsigned>(c.seed);
   const std::size_t n = in.codec.dimension();
   const unsigned size = method == "pagmo_cmaes" ? 4u + static_cast<unsigned>(3.0 * std::log(static_cast<double>(n))) : 24u;

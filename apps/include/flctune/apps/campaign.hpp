@@ -154,6 +154,11 @@ struct StartError : std::runtime_error {
 // failure (with its message).
 TuneResult RunCampaign(const CampaignConfig& config, const CampaignInputs& inputs, const TuneOptions& options);
 
+// The campaign's training objective (its codec, training set, robot, sensor,
+// physics, odometry, fitness, seed and threads): what RunCampaign optimises,
+// for optimisers outside flctune (the tuning benchmark's pagmo adapter).
+NavigationObjective MakeObjective(const CampaignConfig& config, const CampaignInputs& inputs);
+
 // best_genome.json: {"format": "flctune-genome", "version": 1, "genes":
 // [{"name", "value", "hex"}...], "validation_cost", "training_cost",
 // "generation"}; "hex" is the exact double (opt::EncodeDouble).
