@@ -52,7 +52,6 @@ class PipelineController : public Controller {
   // The stages, for renders, traces and tests.
   const ObstacleMemory& memory() const { return memory_; }
   const Guidance& guidance() const { return guidance_; }
-  Controller& local() { return *local_; }
 
  private:
   std::unique_ptr<Controller> local_;
