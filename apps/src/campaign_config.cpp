@@ -18,12 +18,12 @@
 #include "flctune/sim/robot_config.hpp"
 #include "flctune/sim/scenario_set.hpp"
 #include "flctune/apps/controller_file.hpp"
-#include "toml_reader.hpp"
+#include "flctune/base/toml_reader.hpp"
 
 namespace flctune::apps {
 
 namespace fs = std::filesystem;
-using namespace toml_reader;
+using namespace base::toml_reader;
 
 std::vector<std::string> CostWeights::Validate() const {
   std::vector<std::string> out;
@@ -144,61 +144,31 @@ void ReadTunable(Reader& root, CampaignConfig& c, const std::string& file) {
   }
 }
 
-void ReadRobot(Reader& root, CampaignConfig& c, const std::string& file) {
-  const toml::table* t = root.Table("robot");
-  if (t) {
-    Reader r(*t, "robot", file);
-    r.Double("radius_m", c.robot.radius_m);
-    r.Double("wheel_separation_m", c.robot.wheel_separation_m);
-    r.Double("wheel_radius_m", c.robot.wheel_radius_m);
-    r.Double("mass_kg", c.robot.mass_kg);
-    r.Double("max_v_mps", c.robot.max_v_mps);
-    r.Double("max_w_radps", c.robot.max_w_radps);
-    r.Double("max_accel_mps2", c.robot.max_accel_mps2);
-    r.Double("max_alpha_radps2", c.robot.max_alpha_radps2);
-    r.Double("max_wheel_mps", c.robot.max_wheel_mps);
-    r.Finish();
-    if (auto e = sim::Validate(c.robot)) throw ParseError(file, r.TableLine(), "robot: " + *e);
-  }
-  c.robot_radius_m = c.robot.radius_m;
+// The campaign's robot, sensor, world and odometry as one robot file's worth.
+sim::RobotConfig RobotOf(const CampaignConfig& c) {
+  sim::RobotConfig rc;
+  rc.robot = c.robot;
+  rc.sensor = c.sensor;
+  rc.world = c.world;
+  rc.odometry = c.odometry;
+  rc.sensor_preset = c.sensor_preset;
+  return rc;
+}
+void SetRobot(CampaignConfig& c, const sim::RobotConfig& rc) {
+  c.robot = rc.robot;
+  c.sensor = rc.sensor;
+  c.world = rc.world;
+  c.odometry = rc.odometry;
+  c.sensor_preset = rc.sensor_preset;
 }
 
-void ReadSensor(Reader& root, CampaignConfig& c, const std::string& file) {
-  const toml::table* t = root.Table("sensor");
-  if (!t) return;
-  Reader r(*t, "sensor", file);
-  if (r.String("preset", c.sensor_preset)) {
-    if (c.sensor_preset == "near") {
-      c.sensor = sim::DepthCameraNearMode();
-    } else if (c.sensor_preset == "far") {
-      c.sensor = sim::DepthCameraFarMode();
-    } else if (c.sensor_preset == "lidar") {
-      c.sensor = sim::Lidar360();
-    } else {
-      r.Fail("preset", "'" + c.sensor_preset + "' is not a preset (near, far, lidar)");
-    }
-  }
-  std::string kind;
-  if (r.String("kind", kind)) {
-    if (kind == "depth_camera") {
-      c.sensor.kind = sim::SensorDef::Kind::kDepthCamera;
-    } else if (kind == "lidar") {
-      c.sensor.kind = sim::SensorDef::Kind::kLidar;
-    } else {
-      r.Fail("kind", "'" + kind + "' is not a sensor kind (depth_camera, lidar)");
-    }
-  }
-  r.Double("fov_rad", c.sensor.fov_rad);
-  r.Int("num_rays", c.sensor.num_rays);
-  r.Double("mount_x_m", c.sensor.mount_x_m);
-  r.Double("rate_hz", c.sensor.rate_hz);
-  r.Double("min_range_m", c.sensor.min_range_m);
-  r.Double("max_range_m", c.sensor.max_range_m);
-  r.Double("noise_constant_m", c.sensor.noise_constant_m);
-  r.Double("noise_quadratic_per_m", c.sensor.noise_quadratic_per_m);
-  r.Double("subsector_span_rad", c.sensor.subsector_span_rad);
-  r.Finish();
-  if (auto e = sim::Validate(c.sensor)) throw ParseError(file, r.TableLine(), "sensor: " + *e);
+// [robot], [sensor], [world], [odometry]: the robot file's tables and keys
+// (sim/robot_config.hpp), over the robot file when robot_config names one.
+void ReadRobotTables(Reader& root, CampaignConfig& c, const std::string& file) {
+  sim::RobotConfig rc = RobotOf(c);
+  sim::ReadRobotTables(root, rc, file);
+  SetRobot(c, rc);
+  c.robot_radius_m = c.robot.radius_m;
 }
 
 void ReadFitness(Reader& root, CampaignConfig& c, const std::string& file) {
@@ -490,17 +460,12 @@ CampaignConfig ParseCampaign(const std::string& text, const std::string& file, c
     p = p.lexically_normal();
     c.robot_config_path = p.string();
     try {
-      const sim::RobotConfig rc = sim::LoadRobotConfig(c.robot_config_path);
-      c.robot = rc.robot;
-      c.sensor = rc.sensor;
-      c.world = rc.world;
-      c.odometry = rc.odometry;
-      c.sensor_preset = "config";
+      SetRobot(c, sim::LoadRobotConfig(c.robot_config_path));
     } catch (const std::exception& e) {
       r.Fail("robot_config", e.what());
     }
   }
-  ReadRobot(r, c, file);
+  ReadRobotTables(r, c, file);
   {
     const toml::table* st = r.Table("scenarios");
     if (!st) throw ParseError(file, 1, "scenarios: missing table [scenarios] with train, validation and test sets");
@@ -518,23 +483,6 @@ CampaignConfig ParseCampaign(const std::string& text, const std::string& file, c
     s.Finish();
   }
   ReadTunable(r, c, file);
-  ReadSensor(r, c, file);
-  if (const toml::table* wt = r.Table("world")) {
-    Reader w(*wt, "world", file);
-    w.Double("physics_dt_s", c.world.physics_dt_s);
-    w.Int("velocity_iterations", c.world.velocity_iterations);
-    w.Int("position_iterations", c.world.position_iterations);
-    w.Finish();
-    if (auto e = sim::Validate(c.world)) throw ParseError(file, w.TableLine(), "world: " + *e);
-  }
-  if (const toml::table* ot = r.Table("odometry")) {
-    Reader od(*ot, "odometry", file);
-    od.Bool("drift", c.odometry.drift);
-    od.Double("wheel_scale_sigma", c.odometry.wheel_scale_sigma);
-    od.Double("wheel_speed_sigma", c.odometry.wheel_speed_sigma);
-    od.Finish();
-    if (auto e = sim::Validate(c.odometry)) throw ParseError(file, od.TableLine(), "odometry: " + *e);
-  }
   ReadFitness(r, c, file);
   ReadOptimizer(r, c, file);
   ReadBudget(r, c, file);
@@ -562,7 +510,7 @@ CampaignConfig ParseCampaign(const std::string& text, const std::string& file, c
     isl.Finish();
     if (auto e = opt::Validate(c.islands, InitialBatchSize(c))) throw ParseError(file, isl.TableLine(), "islands: " + *e);
   }
-  r.Allow({"tunable", "sensor", "world", "odometry", "fitness", "optimizer", "budget", "report", "robot", "scenarios",
+  r.Allow({"tunable", "fitness", "optimizer", "budget", "report", "scenarios",
            "islands"});
   r.Finish();
   return c;
@@ -694,26 +642,7 @@ std::string WriteResolvedCampaign(const CampaignConfig& c, bool include_threads)
     o << "\n[[tunable.pipeline]]\nname = " << Quote(g.name) << "\nlower = " << F(g.lower) << "\nupper = " << F(g.upper)
       << "\n";
   }
-  const sim::RobotDef& rb = c.robot;
-  o << "\n[robot]\n";
-  o << "radius_m = " << F(rb.radius_m) << "\nwheel_separation_m = " << F(rb.wheel_separation_m)
-    << "\nwheel_radius_m = " << F(rb.wheel_radius_m) << "\nmass_kg = " << F(rb.mass_kg) << "\nmax_v_mps = " << F(rb.max_v_mps)
-    << "\nmax_w_radps = " << F(rb.max_w_radps) << "\nmax_accel_mps2 = " << F(rb.max_accel_mps2)
-    << "\nmax_alpha_radps2 = " << F(rb.max_alpha_radps2) << "\nmax_wheel_mps = " << F(rb.max_wheel_mps) << "\n";
-  const sim::SensorDef& sd = c.sensor;
-  o << "\n[sensor]\n";
-  if (c.sensor_preset != "config") o << "preset = " << Quote(c.sensor_preset) << "\n";
-  o << "kind = " << Quote(sd.kind == sim::SensorDef::Kind::kLidar ? "lidar" : "depth_camera") << "\n";
-  o << "fov_rad = " << F(sd.fov_rad) << "\nnum_rays = " << sd.num_rays << "\nmount_x_m = " << F(sd.mount_x_m)
-    << "\nrate_hz = " << F(sd.rate_hz) << "\nmin_range_m = " << F(sd.min_range_m) << "\nmax_range_m = " << F(sd.max_range_m)
-    << "\nnoise_constant_m = " << F(sd.noise_constant_m) << "\nnoise_quadratic_per_m = " << F(sd.noise_quadratic_per_m)
-    << "\nsubsector_span_rad = " << F(sd.subsector_span_rad) << "\n";
-  o << "\n[world]\nphysics_dt_s = " << F(c.world.physics_dt_s) << "\nvelocity_iterations = " << c.world.velocity_iterations
-    << "\nposition_iterations = " << c.world.position_iterations << "\n";
-  if (c.odometry.drift) {  // the default (true pose) writes nothing: resolved files of older runs stay the same
-    o << "\n[odometry]\ndrift = true\nwheel_scale_sigma = " << F(c.odometry.wheel_scale_sigma)
-      << "\nwheel_speed_sigma = " << F(c.odometry.wheel_speed_sigma) << "\n";
-  }
+  sim::WriteRobotTables(o, RobotOf(c));
   const CostWeights& w = c.fitness.weights;
   o << "\n[fitness]\naggregate = " << Quote(ToString(c.fitness.aggregate)) << "\ncvar_alpha = " << F(c.fitness.cvar_alpha)
     << "\nsensor_noise = " << B(c.fitness.sensor_noise) << "\n";

@@ -9,12 +9,12 @@
 
 #include "flctune/core/formats.hpp"
 #include "flctune/sim/fuzzy_controller.hpp"
-#include "toml_reader.hpp"
+#include "flctune/base/toml_reader.hpp"
 
 namespace flctune::apps {
 
 namespace fs = std::filesystem;
-using namespace toml_reader;
+using namespace base::toml_reader;
 
 namespace {
 

@@ -4,23 +4,11 @@
 #include <sstream>
 
 #include "flctune/base/random.hpp"
+#include "flctune/sim/robot_config.hpp"
 
 namespace flctune::sim {
 
-std::optional<std::string> Validate(const OdometryDef& d) {
-  auto bad = [](const char* field, double v, const char* rule) {
-    std::ostringstream os;
-    os << "OdometryDef::" << field << " = " << v << "; " << rule;
-    return os.str();
-  };
-  if (!(d.wheel_scale_sigma >= 0.0 && d.wheel_scale_sigma <= 0.5)) {
-    return bad("wheel_scale_sigma", d.wheel_scale_sigma, "must be in [0, 0.5]");
-  }
-  if (!(d.wheel_speed_sigma >= 0.0 && d.wheel_speed_sigma <= 1.0)) {
-    return bad("wheel_speed_sigma", d.wheel_speed_sigma, "must be in [0, 1]");
-  }
-  return std::nullopt;
-}
+std::optional<std::string> Validate(const OdometryDef& d) { return OdometrySchema().Validate(d); }
 
 WheelOdometry::WheelOdometry(const OdometryDef& def, const RobotDef& robot, const Pose2& start,
                              std::uint64_t noise_seed, std::uint64_t episode_key)

@@ -4,14 +4,10 @@
 #include <cmath>
 #include <sstream>
 
+#include "flctune/sim/robot_config.hpp"
+
 namespace flctune::sim {
 namespace {
-
-std::string Bad(const char* field, double value, const char* rule) {
-  std::ostringstream os;
-  os << "RobotDef::" << field << " = " << value << "; " << rule;
-  return os.str();
-}
 
 double Clamp(double x, double lim) { return std::max(-lim, std::min(lim, x)); }
 
@@ -24,22 +20,7 @@ double Approach(double x, double target, double step) {
 
 }  // namespace
 
-std::optional<std::string> Validate(const RobotDef& d) {
-  if (!(d.radius_m > 0.0 && d.radius_m <= 2.0)) return Bad("radius_m", d.radius_m, "must be in (0, 2]");
-  if (!(d.wheel_separation_m > 0.0 && d.wheel_separation_m <= 2.0)) {
-    return Bad("wheel_separation_m", d.wheel_separation_m, "must be in (0, 2]");
-  }
-  if (!(d.wheel_radius_m > 0.0 && d.wheel_radius_m <= 1.0)) return Bad("wheel_radius_m", d.wheel_radius_m, "must be in (0, 1]");
-  if (!(d.mass_kg > 0.0 && d.mass_kg < 1e4)) return Bad("mass_kg", d.mass_kg, "must be in (0, 1e4)");
-  if (!(d.max_v_mps > 0.0 && d.max_v_mps <= 20.0)) return Bad("max_v_mps", d.max_v_mps, "must be in (0, 20]");
-  if (!(d.max_w_radps > 0.0 && d.max_w_radps <= 50.0)) return Bad("max_w_radps", d.max_w_radps, "must be in (0, 50]");
-  if (!(d.max_accel_mps2 > 0.0)) return Bad("max_accel_mps2", d.max_accel_mps2, "must be > 0");
-  if (!(d.max_alpha_radps2 > 0.0)) return Bad("max_alpha_radps2", d.max_alpha_radps2, "must be > 0");
-  if (!(d.max_wheel_mps <= 20.0) || std::isnan(d.max_wheel_mps)) {
-    return Bad("max_wheel_mps", d.max_wheel_mps, "must be <= 20 (<= 0: same as max_v_mps)");
-  }
-  return std::nullopt;
-}
+std::optional<std::string> Validate(const RobotDef& d) { return RobotSchema().Validate(d); }
 
 WheelSpeeds ToWheels(const Twist& t, const RobotDef& def) {
   const double half = 0.5 * def.wheel_separation_m * t.w_radps;

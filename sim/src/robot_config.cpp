@@ -2,182 +2,192 @@
 
 #include <cmath>
 #include <fstream>
-#include <map>
 #include <sstream>
-#include <toml++/toml.h>
 
 #include "flctune/sim/episode.hpp"
 
 namespace flctune::sim {
 namespace {
 
-constexpr double kDeg = 3.141592653589793 / 180.0;
+using base::Above;
+using base::AtLeast;
+using base::AtMostR;
+using base::Between;
+using base::Choice;
+using base::Flag;
+using base::Integer;
+using base::Number;
+using base::toml_reader::Reader;
 
-int LineOf(const toml::node& n) { return static_cast<int>(n.source().begin.line); }
+constexpr double kPi = 3.141592653589793;
 
-class Reader {
- public:
-  explicit Reader(std::string file) : file_(std::move(file)) {}
+// The sensor presets, by the name a [sensor] preset key gives.
+const std::vector<std::pair<std::string, SensorDef (*)()>>& Presets() {
+  static const std::vector<std::pair<std::string, SensorDef (*)()>> presets = {
+      {"near", DepthCameraNearMode}, {"far", DepthCameraFarMode}, {"lidar360", Lidar360}};
+  return presets;
+}
 
-  double Number(const toml::node& n, const std::string& key) const {
-    if (auto v = n.value<double>()) {
-      if (std::isfinite(*v)) return *v;
+void ReadSensorTable(Reader& root, RobotConfig& cfg, const std::string& file) {
+  const toml::table* t = root.Table("sensor");
+  if (!t) return;
+  Reader r(*t, "sensor", file);
+  std::string preset;
+  if (r.String("preset", preset)) {
+    bool found = false;
+    for (const auto& [name, make] : Presets()) {
+      if (name == preset) cfg.sensor = make(), found = true;
     }
-    throw ParseError(file_, LineOf(n), "'" + key + "' must be a finite number");
+    if (!found && preset == "lidar") r.Fail("preset", "'lidar' is an old spelling (did you mean \"lidar360\"?)");
+    if (!found) r.Fail("preset", "'" + preset + "' is not a preset (\"near\", \"far\", \"lidar360\")");
+    cfg.sensor_preset = preset;
   }
-  int Integer(const toml::node& n, const std::string& key) const {
-    if (n.is_integer()) {
-      const auto v = n.value<std::int64_t>();
-      if (v && *v >= -1000000 && *v <= 1000000) return static_cast<int>(*v);
-    }
-    throw ParseError(file_, LineOf(n), "'" + key + "' must be an integer");
+  SensorSchema().ReadKeys(r, cfg.sensor);
+  // A narrower field of view without an explicit span: keep the sub-sectors inside it.
+  if (!t->contains("subsector_span_rad") && cfg.sensor.subsector_span_rad > cfg.sensor.fov_rad) {
+    cfg.sensor.subsector_span_rad = cfg.sensor.fov_rad;
   }
-  std::string String(const toml::node& n, const std::string& key) const {
-    if (auto v = n.value<std::string>()) return *v;
-    throw ParseError(file_, LineOf(n), "'" + key + "' must be a string");
-  }
-  [[noreturn]] void Unknown(const toml::node& n, const std::string& table, const std::string& key,
-                            const char* known) const {
-    throw ParseError(file_, LineOf(n), "unknown key '" + key + "' in [" + table + "] (known: " + known + ")");
-  }
-  const std::string& file() const { return file_; }
+  SensorSchema().Check(r, cfg.sensor);
+  r.Finish();
+}
 
- private:
-  std::string file_;
-};
-
-// The Validate() message names "Def::field"; report it at that field's line.
-[[noreturn]] void ThrowAt(const std::string& file, const std::string& msg, const std::map<std::string, int>& lines,
-                          int fallback) {
-  int line = fallback;
-  for (const auto& [field, l] : lines) {
-    if (msg.find("::" + field + " ") != std::string::npos || msg.find("." + field + " ") != std::string::npos) line = l;
-  }
-  throw ParseError(file, line, msg);
+template <class S>
+void ReadTable(Reader& root, const base::Schema<S>& schema, S& s, const std::string& file) {
+  const toml::table* t = root.Table(schema.table);
+  if (!t) return;
+  Reader r(*t, schema.table, file);
+  schema.Read(r, s);
+  r.Finish();
 }
 
 }  // namespace
 
-RobotConfig ParseRobotConfigToml(const std::string& text, const std::string& file) {
-  toml::table root;
-  try {
-    root = toml::parse(text, file);
-  } catch (const toml::parse_error& e) {
-    throw ParseError(file, static_cast<int>(e.source().begin.line), std::string(e.description()));
-  }
-  const Reader rd(file);
-  RobotConfig cfg;
-  std::map<std::string, int> lines;  // field name (as Validate spells it) -> line
-  int robot_line = 1, sensor_line = 1, physics_line = 1, odometry_line = 1;
+const base::Schema<RobotDef>& RobotSchema() {
+  using R = RobotDef;
+  static const base::Schema<RobotDef> s{
+      "robot",
+      "RobotDef",
+      {Number<R>("radius_m", &R::radius_m, "m", Above(0).AtMost(2), "collision disc radius"),
+       Number<R>("wheel_separation_m", &R::wheel_separation_m, "m", Above(0).AtMost(2),
+                 "distance between the wheel contact points"),
+       Number<R>("wheel_radius_m", &R::wheel_radius_m, "m", Above(0).AtMost(1), "for wheel angular speeds only"),
+       Number<R>("mass_kg", &R::mass_kg, "kg", Above(0).Below(1e4), "base mass (+ payload), the Box2D body mass"),
+       Number<R>("max_v_mps", &R::max_v_mps, "m/s", Above(0).AtMost(20), "forward speed limit, also the per-wheel speed limit"),
+       Number<R>("max_w_radps", &R::max_w_radps, "rad/s", Above(0).AtMost(50), "yaw rate limit (3.141592653589793 = 180 deg/s)"),
+       Number<R>("max_accel_mps2", &R::max_accel_mps2, "m/s^2", Above(0), "acceleration limit (velocity smoother)"),
+       Number<R>("max_alpha_radps2", &R::max_alpha_radps2, "rad/s^2", Above(0), "yaw acceleration limit (velocity smoother)"),
+       Number<R>("max_wheel_mps", &R::max_wheel_mps, "m/s", AtMostR(20), "per-wheel speed limit; <= 0: max_v_mps")},
+      {{"max_w_degps", "'robot.max_w_radps' (rad/s: 180 deg/s = 3.141592653589793)"}}};
+  return s;
+}
 
-  for (auto&& [k, node] : root) {
-    const std::string key(k.str());
-    if (key == "name") {
-      cfg.name = rd.String(node, key);
-    } else if (key == "robot" || key == "sensor" || key == "physics" || key == "odometry") {
-      if (!node.is_table()) throw ParseError(file, LineOf(node), "'" + key + "' must be a table [" + key + "]");
-    } else {
-      throw ParseError(file, LineOf(node),
-                       "unknown key or table '" + key + "' (known: name, [robot], [sensor], [physics], [odometry])");
-    }
-  }
+const base::Schema<SensorDef>& SensorSchema() {
+  using S = SensorDef;
+  static const base::Schema<SensorDef> s{
+      "sensor",
+      "SensorDef",
+      {Choice<S, S::Kind>("kind", &S::kind, {{"depth_camera", S::Kind::kDepthCamera}, {"lidar", S::Kind::kLidar}},
+                          "depth_camera: range noise from depth noise; lidar: noise on the range"),
+       Number<S>("fov_rad", &S::fov_rad, "rad", Above(0).AtMost(2 * kPi + 1e-12), "field of view (1.0210176124166828 = 58.5 deg)"),
+       Integer<S>("num_rays", &S::num_rays, Between(1, 4096), "rays across the field of view"),
+       Number<S>("mount_x_m", &S::mount_x_m, "m", Between(-1, 1), "optical centre along the base heading"),
+       Number<S>("rate_hz", &S::rate_hz, "Hz", Above(0).AtMost(1000), "readings (= control steps) per second"),
+       Number<S>("min_range_m", &S::min_range_m, "m", AtLeast(0), "closer is the blind spot (NaN)"),
+       Number<S>(
+           "max_range_m", &S::max_range_m, "m", "> min_range_m and <= 100",
+           [](const S& d) { return d.max_range_m > d.min_range_m && d.max_range_m <= 100.0; }, "farthest reading"),
+       Number<S>("noise_constant_m", &S::noise_constant_m, "m", AtLeast(0), "sigma = constant + quadratic z^2"),
+       Number<S>("noise_quadratic_per_m", &S::noise_quadratic_per_m, "1/m", AtLeast(0), "the quadratic noise factor"),
+       Number<S>(
+           "subsector_span_rad", &S::subsector_span_rad, "rad", "in (0, fov_rad]",
+           [](const S& d) { return d.subsector_span_rad > 0.0 && d.subsector_span_rad <= d.fov_rad + 1e-12; },
+           "window of the 20 sub-sectors, centred on the heading")},
+      {{"fov_deg", "'sensor.fov_rad' (radians: 58.5 deg = 1.0210176124166828)"},
+       {"subsector_span_deg", "'sensor.subsector_span_rad' (radians)"}}};
+  return s;
+}
 
-  if (const toml::table* t = root["robot"].as_table()) {
-    robot_line = LineOf(*t);
-    RobotDef& r = cfg.robot;
-    for (auto&& [k, node] : *t) {
-      const std::string key(k.str());
-      lines[key == "max_w_degps" ? "max_w_radps" : key] = LineOf(node);
-      if (key == "radius_m") r.radius_m = rd.Number(node, key);
-      else if (key == "wheel_separation_m") r.wheel_separation_m = rd.Number(node, key);
-      else if (key == "wheel_radius_m") r.wheel_radius_m = rd.Number(node, key);
-      else if (key == "mass_kg") r.mass_kg = rd.Number(node, key);
-      else if (key == "max_v_mps") r.max_v_mps = rd.Number(node, key);
-      else if (key == "max_w_degps") r.max_w_radps = rd.Number(node, key) * kDeg;
-      else if (key == "max_accel_mps2") r.max_accel_mps2 = rd.Number(node, key);
-      else if (key == "max_alpha_radps2") r.max_alpha_radps2 = rd.Number(node, key);
-      else if (key == "max_wheel_mps") r.max_wheel_mps = rd.Number(node, key);
-      else rd.Unknown(node, "robot", key,
-                      "radius_m, wheel_separation_m, wheel_radius_m, mass_kg, max_v_mps, max_w_degps, "
-                      "max_accel_mps2, max_alpha_radps2, max_wheel_mps");
-    }
-  }
-  if (const toml::table* t = root["sensor"].as_table()) {
-    sensor_line = LineOf(*t);
-    SensorDef& s = cfg.sensor;
-    if (const toml::node* p = t->get("preset")) {
-      const std::string preset = rd.String(*p, "preset");
-      if (preset == "near") s = DepthCameraNearMode();
-      else if (preset == "far") s = DepthCameraFarMode();
-      else if (preset == "lidar360") s = Lidar360();
-      else throw ParseError(file, LineOf(*p), "preset = '" + preset + "'; must be \"near\", \"far\" or \"lidar360\"");
-    }
-    for (auto&& [k, node] : *t) {
-      const std::string key(k.str());
-      std::string field = key;
-      if (key == "fov_deg") field = "fov_rad";
-      if (key == "subsector_span_deg") field = "subsector_span_rad";
-      lines[field] = LineOf(node);
-      if (key == "preset") continue;
-      if (key == "kind") {
-        const std::string kind = rd.String(node, key);
-        if (kind == "depth_camera") s.kind = SensorDef::Kind::kDepthCamera;
-        else if (kind == "lidar") s.kind = SensorDef::Kind::kLidar;
-        else throw ParseError(file, LineOf(node), "kind = '" + kind + "'; must be \"depth_camera\" or \"lidar\"");
-      } else if (key == "fov_deg") s.fov_rad = rd.Number(node, key) * kDeg;
-      else if (key == "num_rays") s.num_rays = rd.Integer(node, key);
-      else if (key == "mount_x_m") s.mount_x_m = rd.Number(node, key);
-      else if (key == "rate_hz") s.rate_hz = rd.Number(node, key);
-      else if (key == "min_range_m") s.min_range_m = rd.Number(node, key);
-      else if (key == "max_range_m") s.max_range_m = rd.Number(node, key);
-      else if (key == "noise_constant_m") s.noise_constant_m = rd.Number(node, key);
-      else if (key == "noise_quadratic_per_m") s.noise_quadratic_per_m = rd.Number(node, key);
-      else if (key == "subsector_span_deg") s.subsector_span_rad = rd.Number(node, key) * kDeg;
-      else rd.Unknown(node, "sensor", key,
-                      "preset, kind, fov_deg, num_rays, mount_x_m, rate_hz, min_range_m, max_range_m, "
-                      "noise_constant_m, noise_quadratic_per_m, subsector_span_deg");
-    }
-    // A narrower FOV without an explicit span: keep the sub-sectors inside the FOV.
-    if (t->get("subsector_span_deg") == nullptr && s.subsector_span_rad > s.fov_rad) s.subsector_span_rad = s.fov_rad;
-  }
-  if (const toml::table* t = root["physics"].as_table()) {
-    physics_line = LineOf(*t);
-    WorldDef& w = cfg.world;
-    for (auto&& [k, node] : *t) {
-      const std::string key(k.str());
-      lines[key == "hz" ? "physics_dt_s" : key] = LineOf(node);
-      if (key == "hz") {
-        const double hz = rd.Number(node, key);
-        if (!(hz >= 10.0 && hz <= 10000.0)) throw ParseError(file, LineOf(node), "hz must be in [10, 10000]");
-        w.physics_dt_s = 1.0 / hz;
-      } else if (key == "contact_gate_m") w.contact_gate_m = rd.Number(node, key);
-      else if (key == "velocity_iterations") w.velocity_iterations = rd.Integer(node, key);
-      else if (key == "position_iterations") w.position_iterations = rd.Integer(node, key);
-      else rd.Unknown(node, "physics", key, "hz, contact_gate_m, velocity_iterations, position_iterations");
-    }
-  }
+const base::Schema<WorldDef>& WorldSchema() {
+  using W = WorldDef;
+  static const base::Schema<WorldDef> s{
+      "world",
+      "WorldDef",
+      {Number<W>("physics_dt_s", &W::physics_dt_s, "s", Above(0).AtMost(0.1),
+                 "Box2D fixed step; must divide 1 / sensor.rate_hz (0.016666666666666666 = 60 Hz)"),
+       Integer<W>("velocity_iterations", &W::velocity_iterations, Between(1, 100), "Box2D solver iterations"),
+       Integer<W>("position_iterations", &W::position_iterations, Between(1, 100), "Box2D solver iterations"),
+       Number<W>("contact_gate_m", &W::contact_gate_m, "m", AtMostR(10),
+                 "step Box2D only within this distance of an obstacle; <= 0: every step (world.hpp)"),
+       Number<W>(
+           "static_fixture_reach_m", &W::static_fixture_reach_m, "m", "in [1, 100] or <= 0",
+           [](const W& d) {
+             return d.static_fixture_reach_m <= 0.0 || (d.static_fixture_reach_m >= 1.0 && d.static_fixture_reach_m <= 100.0);
+           },
+           "large scenes: static fixtures within this reach; <= 0: all at construction")},
+      {{"hz", "'world.physics_dt_s' (seconds: hz = 60 is 0.016666666666666666)"}}};
+  return s;
+}
 
-  if (const toml::table* t = root["odometry"].as_table()) {
-    odometry_line = LineOf(*t);
-    OdometryDef& o = cfg.odometry;
-    for (auto&& [k, node] : *t) {
-      const std::string key(k.str());
-      lines[key] = LineOf(node);
-      if (key == "drift") {
-        if (!node.is_boolean()) throw ParseError(file, LineOf(node), "drift must be true or false");
-        o.drift = node.value_or(false);
-      } else if (key == "wheel_scale_sigma") o.wheel_scale_sigma = rd.Number(node, key);
-      else if (key == "wheel_speed_sigma") o.wheel_speed_sigma = rd.Number(node, key);
-      else rd.Unknown(node, "odometry", key, "drift, wheel_scale_sigma, wheel_speed_sigma");
-    }
-  }
+const base::Schema<OdometryDef>& OdometrySchema() {
+  using O = OdometryDef;
+  static const base::Schema<OdometryDef> s{
+      "odometry",
+      "OdometryDef",
+      {Flag<O>("drift", &O::drift, "false: the controller gets the true pose; true: the drift model (odometry.hpp)"),
+       Number<O>("wheel_scale_sigma", &O::wheel_scale_sigma, "-", Between(0, 0.5), "per-episode wheel scale error"),
+       Number<O>("wheel_speed_sigma", &O::wheel_speed_sigma, "-", Between(0, 1), "per-step relative speed noise")},
+      {}};
+  return s;
+}
 
-  if (auto err = Validate(cfg.odometry)) ThrowAt(file, *err, lines, odometry_line);
-  if (auto err = Validate(cfg.robot)) ThrowAt(file, *err, lines, robot_line);
-  if (auto err = Validate(cfg.sensor)) ThrowAt(file, *err, lines, sensor_line);
+void ReadRobotTables(Reader& root, RobotConfig& cfg, const std::string& file) {
+  if (const toml::node* old = root.Node("physics")) {
+    throw ParseError(file, base::toml_reader::LineOf(*old),
+                     "[physics] is an old spelling (did you mean [world]? hz = 60 is physics_dt_s = 0.016666666666666666)");
+  }
+  ReadTable(root, RobotSchema(), cfg.robot, file);
+  ReadSensorTable(root, cfg, file);
+  ReadTable(root, WorldSchema(), cfg.world, file);
+  ReadTable(root, OdometrySchema(), cfg.odometry, file);
   EpisodeOptions eo;
   eo.world = cfg.world;
-  if (auto err = Validate(eo, cfg.sensor)) ThrowAt(file, *err, lines, physics_line);
+  if (auto err = Validate(eo, cfg.sensor)) {
+    const toml::table* w = root.Table("world");
+    const int line = w ? Reader(*w, "world", file).Line("physics_dt_s") : root.Line("sensor");
+    throw ParseError(file, line, "world.physics_dt_s: " + *err);
+  }
+}
+
+void WriteRobotTables(std::ostream& o, const RobotConfig& cfg) {
+  o << "\n[robot]\n";
+  RobotSchema().Write(o, cfg.robot);
+  o << "\n[sensor]\n";
+  if (!cfg.sensor_preset.empty()) o << "preset = " << base::toml_reader::Quote(cfg.sensor_preset) << "\n";
+  SensorSchema().Write(o, cfg.sensor);
+  o << "\n[world]\n";
+  WorldSchema().Write(o, cfg.world);
+  o << "\n[odometry]\n";
+  OdometrySchema().Write(o, cfg.odometry);
+}
+
+std::string RobotConfigReference() {
+  std::string out = "### `[robot]` (sim/robot.hpp RobotDef)\n\n" + RobotSchema().Reference(RobotDef{});
+  out += "\n### `[sensor]` (sim/sensor.hpp SensorDef)\n\n";
+  out += "`preset` = `\"near\"` (the defaults below) | `\"far\"` | `\"lidar360\"` is applied first; the keys below "
+         "override it.\n\n";
+  out += SensorSchema().Reference(SensorDef{});
+  out += "\n### `[world]` (sim/world.hpp WorldDef)\n\n" + WorldSchema().Reference(WorldDef{});
+  out += "\n### `[odometry]` (sim/odometry.hpp OdometryDef)\n\n" + OdometrySchema().Reference(OdometryDef{});
+  return out;
+}
+
+RobotConfig ParseRobotConfigToml(const std::string& text, const std::string& file) {
+  const toml::table root = base::toml_reader::ParseToml(text, file);
+  Reader r(root, "", file);
+  RobotConfig cfg;
+  r.String("name", cfg.name);
+  ReadRobotTables(r, cfg, file);
+  r.Finish();
   return cfg;
 }
 

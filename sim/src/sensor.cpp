@@ -5,17 +5,13 @@
 #include <sstream>
 #include <stdexcept>
 
+#include "flctune/sim/robot_config.hpp"
+
 namespace flctune::sim {
 namespace {
 
 constexpr double kPi = 3.141592653589793;
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
-
-std::string Bad(const char* field, double value, const char* rule) {
-  std::ostringstream os;
-  os << "SensorDef::" << field << " = " << value << "; " << rule;
-  return os.str();
-}
 
 // NaN-ignoring minimum: a NaN reading never hides a valid one.
 double MinValid(double a, double b) {
@@ -26,22 +22,7 @@ double MinValid(double a, double b) {
 
 }  // namespace
 
-std::optional<std::string> Validate(const SensorDef& d) {
-  if (!(d.fov_rad > 0.0 && d.fov_rad <= 2.0 * kPi + 1e-12)) return Bad("fov_rad", d.fov_rad, "must be in (0, 2 pi]");
-  if (d.num_rays < 1 || d.num_rays > 4096) return Bad("num_rays", d.num_rays, "must be in [1, 4096]");
-  if (!(std::fabs(d.mount_x_m) <= 1.0)) return Bad("mount_x_m", d.mount_x_m, "must be in [-1, 1]");
-  if (!(d.rate_hz > 0.0 && d.rate_hz <= 1000.0)) return Bad("rate_hz", d.rate_hz, "must be in (0, 1000]");
-  if (!(d.min_range_m >= 0.0)) return Bad("min_range_m", d.min_range_m, "must be >= 0");
-  if (!(d.max_range_m > d.min_range_m && d.max_range_m <= 100.0)) {
-    return Bad("max_range_m", d.max_range_m, "must be > min_range_m and <= 100");
-  }
-  if (!(d.noise_constant_m >= 0.0)) return Bad("noise_constant_m", d.noise_constant_m, "must be >= 0");
-  if (!(d.noise_quadratic_per_m >= 0.0)) return Bad("noise_quadratic_per_m", d.noise_quadratic_per_m, "must be >= 0");
-  if (!(d.subsector_span_rad > 0.0 && d.subsector_span_rad <= d.fov_rad + 1e-12)) {
-    return Bad("subsector_span_rad", d.subsector_span_rad, "must be in (0, fov_rad]");
-  }
-  return std::nullopt;
-}
+std::optional<std::string> Validate(const SensorDef& d) { return SensorSchema().Validate(d); }
 
 SensorDef DepthCameraNearMode() { return SensorDef{}; }
 

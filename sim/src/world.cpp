@@ -9,6 +9,8 @@
 #include <stdexcept>
 #include <vector>
 
+#include "flctune/sim/robot_config.hpp"
+
 namespace flctune::sim {
 namespace {
 
@@ -76,24 +78,7 @@ constexpr double kRequery_m = 0.5;
 
 }  // namespace
 
-std::optional<std::string> Validate(const WorldDef& d) {
-  std::ostringstream os;
-  if (!(d.physics_dt_s > 0.0 && d.physics_dt_s <= 0.1)) {
-    os << "WorldDef::physics_dt_s = " << d.physics_dt_s << "; must be in (0, 0.1]";
-  } else if (d.velocity_iterations < 1 || d.velocity_iterations > 100) {
-    os << "WorldDef::velocity_iterations = " << d.velocity_iterations << "; must be in [1, 100]";
-  } else if (d.position_iterations < 1 || d.position_iterations > 100) {
-    os << "WorldDef::position_iterations = " << d.position_iterations << "; must be in [1, 100]";
-  } else if (!(d.contact_gate_m <= 10.0)) {
-    os << "WorldDef::contact_gate_m = " << d.contact_gate_m << "; must be <= 10 (<= 0: always step Box2D)";
-  } else if (!(d.static_fixture_reach_m <= 0.0 || (d.static_fixture_reach_m >= 1.0 && d.static_fixture_reach_m <= 100.0))) {
-    os << "WorldDef::static_fixture_reach_m = " << d.static_fixture_reach_m
-       << "; must be in [1, 100] (<= 0: every static fixture at construction)";
-  } else {
-    return std::nullopt;
-  }
-  return os.str();
-}
+std::optional<std::string> Validate(const WorldDef& d) { return WorldSchema().Validate(d); }
 
 struct World::Impl {
   struct Robot {

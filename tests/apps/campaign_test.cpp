@@ -326,3 +326,39 @@ TEST(Tune, PipelineGeneOutsideItsRangeIsRefusedWithItsLine) {
     EXPECT_NE(m.find("outside [1, 1.5]"), std::string::npos) << m;
   }
 }
+
+// A campaign whose robot comes from a robot file: the run's resolved
+// campaign.toml holds every value of the robot file (issue 16: before the one
+// schema it dropped contact_gate_m, so a rerun silently used 0.1), and
+// rerunning the resolved file gives the same bytes.
+TEST(Tune, ResolvedCampaignWithRobotFileRerunsToTheSameBytes) {
+  const fs::path root = TempRoot() / "robot_file";
+  fs::create_directories(root);
+  {
+    std::ofstream robot(root / "robot.toml");
+    robot << "name = \"gated\"\n[robot]\nmax_v_mps = 0.5\n[sensor]\npreset = \"far\"\n[world]\ncontact_gate_m = 0.0\n";
+  }
+  std::string text = Slurp(kTiny);
+  text.replace(text.find("../../../configs"), std::string("../../../configs").size(),
+               std::string(FLCTUNE_SOURCE_DIR) + "/configs");
+  text.replace(text.find("seed = 7\n"), 9, "seed = 7\nrobot_config = \"robot.toml\"\n");
+  {
+    std::ofstream campaign(root / "campaign.toml");
+    campaign << text;
+  }
+  const fs::path first = root / "first", second = root / "second";
+  ASSERT_EQ(Wait(Spawn({"tune", (root / "campaign.toml").string(), "--out", first.string(), "--threads", "1"},
+                       first.string() + ".log")),
+            0)
+      << Slurp(first.string() + ".log.err");
+  const apps::CampaignConfig resolved =
+      apps::ParseCampaign(Slurp(first / "campaign.toml"), (first / "campaign.toml").string());
+  EXPECT_EQ(resolved.world.contact_gate_m, 0.0);
+  EXPECT_EQ(resolved.robot.max_v_mps, 0.5);
+  EXPECT_EQ(resolved.sensor.min_range_m, 0.8);  // the far preset
+  ASSERT_EQ(Wait(Spawn({"tune", (first / "campaign.toml").string(), "--out", second.string(), "--threads", "1"},
+                       second.string() + ".log")),
+            0)
+      << Slurp(second.string() + ".log.err");
+  ExpectSameOutputs(first, second, {"campaign.toml"});
+}

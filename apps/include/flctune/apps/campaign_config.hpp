@@ -8,16 +8,15 @@
 //   template = "../controllers/paper_handmade.fll"   # * a rule set (.fll/.fis/.fcl/.json) or a controller
 //                                      #   TOML (controller_file.hpp), relative to this file
 //   seed = 1                           # campaign seed: optimizer draws, training noise
-//   robot_config = "../robots/turtlebot2.toml"   # optional, before [robot]/[sensor]/[world]
+//   robot_config = "../robots/turtlebot2.toml"   # optional, before [robot]/[sensor]/[world]/[odometry]
 //   threads = 0                        # OpenMP threads, 0 = OpenMP default
 //   validate_every = 1                 # validate the incumbent every K generations
 //   [scenarios]   train* validation* test*  (SET strings or scenario TOML paths),
 //                 robot_radius_m, resolution_m (inflation / grid for shortest paths)
 //   [tunable]     use_default_spec = true; [[tunable.breakpoints]] ...; [[tunable.constants]] ...;
 //                 [[tunable.pipeline]] name, lower, upper (controller_codec.hpp)
-//   [robot]       RobotDef fields (radius_m, max_v_mps, ...)
-//   [sensor]      preset = "near" | "far" | "lidar", then SensorDef fields
-//   [odometry]    drift, wheel_scale_sigma, wheel_speed_sigma (sim/odometry.hpp)
+//   [robot], [sensor], [world], [odometry]: a robot file's tables, same keys
+//                 (sim/robot_config.hpp field tables; configs/robots/README.md)
 //   [fitness]     aggregate = "mean" | "cvar", cvar_alpha, sensor_noise, [fitness.weights]
 //   [optimizer]   method = "ga" | "pso" | "cmaes" | "ga+nlopt" | "pso+nlopt" | "cmaes+nlopt", refine_every,
 //                 refine_at_end, seed_with_template, [optimizer.ga], [optimizer.pso], [optimizer.cmaes], [optimizer.nlopt]
@@ -134,7 +133,8 @@ struct CampaignConfig {
   // [sensor] and [world]; absolute; empty = none.
   std::string robot_config_path;
   sim::RobotDef robot;
-  // "near", "far", "lidar" ([sensor] preset), "config" (from robot_config).
+  // The [sensor] preset the sensor started from: "near", "far", "lidar360",
+  // or "" when a robot_config without a preset gave the sensor.
   std::string sensor_preset = "near";
   sim::SensorDef sensor;
   sim::WorldDef world;

@@ -1,14 +1,29 @@
-#include "flctune/core/numbers.hpp"
+// Numbers as text, exactly: the shortest decimal that reads back to the same
+// double, and a strict reader. Every format of flctune (FLL, FIS, FCL, JSON,
+// FLD, TOML) writes with FormatNumber and reads with ParseNumber, so that
+// write -> read gives bit-identical engines, datasets and configs, and one
+// spelling means the same number everywhere.
+//
+//   FormatNumber(0.1)       == "0.1"      FormatNumber(1e300) == "1e+300"
+//   FormatNumber(NaN)       == "nan"      FormatNumber(+inf)  == "inf", "-inf"
+//   ParseNumber("-inf")     == -inf       ParseNumber("1e400") -> nullopt (no silent inf)
+//   ParseNumber("1e-400")   == 0          (underflow reads as zero, like strtod)
+#pragma once
 
 #include <cctype>
 #include <charconv>
 #include <cmath>
 #include <limits>
+#include <optional>
+#include <string>
+#include <string_view>
 #include <system_error>
 
-namespace flctune::core {
+namespace flctune::base {
 
-std::string FormatNumber(double x) {
+// Shortest round-trip representation (std::to_chars); "nan", "inf", "-inf"
+// as fuzzylite writes them; -0 is written "-0".
+inline std::string FormatNumber(double x) {
   if (std::isnan(x)) return "nan";
   if (std::isinf(x)) return x > 0 ? "inf" : "-inf";
   char buffer[64];
@@ -16,7 +31,12 @@ std::string FormatNumber(double x) {
   return std::string(buffer, r.ptr);
 }
 
-std::optional<double> ParseNumber(std::string_view text) {
+// The whole of `text` as a double: decimal or exponent notation with an
+// optional sign; "nan", "inf", "infinity" in any case, optionally signed
+// (fuzzylite also writes "-nan"). nullopt when the text is not exactly one
+// number or the value does not fit a double (overflow to inf; underflow to
+// a denormal or zero is accepted).
+inline std::optional<double> ParseNumber(std::string_view text) {
   if (text.empty()) return std::nullopt;
   std::string_view body = text;
   bool negative = false;
@@ -56,4 +76,4 @@ std::optional<double> ParseNumber(std::string_view text) {
   return negative ? -value : value;
 }
 
-}  // namespace flctune::core
+}  // namespace flctune::base

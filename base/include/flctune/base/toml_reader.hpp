@@ -1,12 +1,17 @@
-// Internal to apps: a TOML table reader with typed getters that remember
-// which keys were read, and Finish() that rejects every other key with its
-// line and a "did you mean" (campaign files, controller files).
+// The one TOML reader of flctune (campaign, robot, controller and scenario
+// files): a table reader with typed getters that remember which keys were
+// read, and Finish() that rejects every other key with its line and a "did
+// you mean". Keys renamed by a schema change are refused with the new name
+// (Renamed). Field tables (schema.hpp) are read through it.
+//
+// Every error is a flctune::ParseError "file:line: table.key: message".
 #pragma once
 
 #include <algorithm>
 #include <cstdio>
 #include <cstdint>
 #include <initializer_list>
+#include <map>
 #include <limits>
 #include <set>
 #include <string>
@@ -14,10 +19,10 @@
 
 #include <toml++/toml.h>
 
-#include "flctune/core/error.hpp"
-#include "flctune/core/numbers.hpp"
+#include "flctune/base/error.hpp"
+#include "flctune/base/numbers.hpp"
 
-namespace flctune::apps::toml_reader {
+namespace flctune::base::toml_reader {
 
 // Levenshtein distance, for "did you mean" on typos.
 inline int EditDistance(const std::string& a, const std::string& b) {
@@ -146,6 +151,10 @@ class Reader {
     for (auto&& [k, v] : table_) {
       const std::string key(k.str());
       if (allowed_.count(key)) continue;
+      const int line = static_cast<int>(k.source().begin.line ? k.source().begin.line : v.source().begin.line);
+      if (auto old = renamed_.find(key); old != renamed_.end()) {
+        throw ParseError(file_, line, "'" + Path(key) + "' is an old spelling (did you mean " + old->second + "?)");
+      }
       std::string best;
       int best_d = 1 << 30;
       for (const std::string& a : allowed_) {
@@ -160,7 +169,6 @@ class Reader {
         for (const std::string& a : allowed_) message += " " + a;
         message += ")";
       }
-      const int line = static_cast<int>(k.source().begin.line ? k.source().begin.line : v.source().begin.line);
       throw ParseError(file_, line, message);
     }
   }
@@ -168,6 +176,11 @@ class Reader {
   void Allow(std::initializer_list<const char*> keys) {
     for (const char* k : keys) allowed_.insert(k);
   }
+
+  // An old spelling: Finish() refuses `old_key` with "did you mean <hint>"
+  // (`hint` names the new key, e.g. "'robot.max_w_radps' (rad/s; 180 deg/s =
+  // 3.141592653589793)").
+  void Renamed(const std::string& old_key, const std::string& hint) { renamed_[old_key] = hint; }
 
   static const char* TypeName(const toml::node& n) {
     switch (n.type()) {
@@ -189,14 +202,24 @@ class Reader {
   std::string prefix_;
   const std::string& file_;
   std::set<std::string> allowed_;
+  std::map<std::string, std::string> renamed_;
 };
+
+// Parses TOML text; a syntax error is a ParseError at its line.
+inline toml::table ParseToml(const std::string& text, const std::string& file) {
+  try {
+    return toml::parse(text, file);
+  } catch (const toml::parse_error& e) {
+    throw ParseError(file, static_cast<int>(e.source().begin.line), std::string(e.description()));
+  }
+}
 
 // "check(v) ? ok : message" helpers that raise at the key's line.
 inline void Require(Reader& r, const std::string& key, bool ok, const std::string& rule, const std::string& value) {
   if (!ok) r.Fail(key, "= " + value + "; " + rule);
 }
 
-inline std::string Num(double v) { return core::FormatNumber(v); }
+inline std::string Num(double v) { return base::FormatNumber(v); }
 
 // Writers of the resolved files: TOML strings, floats that read back
 // bit-identically, booleans.
@@ -224,10 +247,10 @@ inline std::string Quote(const std::string& s) {
 // A TOML float that reads back bit-identically (integers get ".0" so the
 // reader sees a float; our reader accepts either).
 inline std::string F(double v) {
-  std::string s = core::FormatNumber(v);
+  std::string s = base::FormatNumber(v);
   if (s.find_first_of(".eEn") == std::string::npos) s += ".0";  // "nan"/"inf" contain 'n'
   return s;
 }
 inline std::string B(bool b) { return b ? "true" : "false"; }
 
-}  // namespace flctune::apps::toml_reader
+}  // namespace flctune::base::toml_reader
