@@ -11,6 +11,7 @@
 //   s.Read(reader, def);            // every present key; then every field's rule, at its key's line
 //   s.Write(out, def);              // "radius_m = 0.178\n"..., numbers that read back bit-identically
 //   s.Validate(def);                // "RobotDef::radius_m = 3; must be in (0, 2]" or nullopt
+//                                   // (Read reports the same message at radius_m's line)
 //   s.Reference(RobotDef{});        // a markdown table: key | unit | legal | default | meaning
 //
 // A field's rule may read other fields of the struct (SensorDef::max_range_m
@@ -76,6 +77,8 @@ struct Field {
   std::function<bool(toml_reader::Reader&, S&)> read;
   // The value as TOML text ("0.178", "true", "\"lidar\"").
   std::function<std::string(const S&)> write;
+  // The value in messages ("-1" where TOML text is "-1.0").
+  std::function<std::string(const S&)> show;
   // The rule the value breaks ("must be in (0, 2]"), or nullopt.
   std::function<std::optional<std::string>(const S&)> check;
 };
@@ -96,6 +99,7 @@ Field<S> Number(const char* key, double S::*m, const char* unit, Range range, co
   f.legal = range.Text();
   f.read = [key, m](toml_reader::Reader& r, S& s) { return r.Double(key, s.*m); };
   f.write = [m](const S& s) { return toml_reader::F(s.*m); };
+  f.show = [m](const S& s) { return FormatNumber(s.*m); };
   f.check = [m, range](const S& s) -> std::optional<std::string> {
     if (range.Contains(s.*m)) return std::nullopt;
     return "must be " + range.Text();
@@ -122,6 +126,7 @@ Field<S> Integer(const char* key, int S::*m, Range range, const char* meaning) {
   f.legal = range.Text();
   f.read = [key, m](toml_reader::Reader& r, S& s) { return r.Int(key, s.*m); };
   f.write = [m](const S& s) { return std::to_string(s.*m); };
+  f.show = f.write;
   f.check = [m, range](const S& s) -> std::optional<std::string> {
     if (range.Contains(static_cast<double>(s.*m))) return std::nullopt;
     return "must be " + range.Text();
@@ -137,6 +142,7 @@ Field<S> Flag(const char* key, bool S::*m, const char* meaning) {
   f.legal = "true, false";
   f.read = [key, m](toml_reader::Reader& r, S& s) { return r.Bool(key, s.*m); };
   f.write = [m](const S& s) { return toml_reader::B(s.*m); };
+  f.show = f.write;
   f.check = [](const S&) -> std::optional<std::string> { return std::nullopt; };
   return f;
 }
@@ -165,6 +171,7 @@ Field<S> Choice(const char* key, E S::*m, std::vector<std::pair<std::string, E>>
     }
     return std::string("\"?\"");
   };
+  f.show = f.write;
   f.check = [](const S&) -> std::optional<std::string> { return std::nullopt; };
   return f;
 }
@@ -183,8 +190,9 @@ struct Schema {
   std::vector<RenamedKey> renamed;
 
   // Reads every present key of the table behind `r`, then checks every
-  // field's rule; a broken rule is reported at its key's line (the table's
-  // line when the key is absent). Old spellings are refused by r.Finish().
+  // field's rule; a broken rule is Validate()'s message at its key's line
+  // (the table's line when the key is absent). Old spellings are refused by
+  // r.Finish().
   void Read(toml_reader::Reader& r, S& s) const {
     ReadKeys(r, s);
     Check(r, s);
@@ -195,8 +203,10 @@ struct Schema {
     for (const RenamedKey& k : renamed) r.Renamed(k.old_key, k.hint);
   }
   void Check(toml_reader::Reader& r, const S& s) const {
-    for (const Field<S>& f : fields) {
-      if (auto rule = f.check(s)) r.Fail(f.key, "= " + f.write(s) + "; " + *rule);
+    if (auto message = Validate(s)) {
+      for (const Field<S>& f : fields) {
+        if (f.check(s)) throw ParseError(r.file(), r.Line(f.key), *message);
+      }
     }
   }
   // "key = value" lines, one per field, in table order.
@@ -206,7 +216,7 @@ struct Schema {
   // The first broken rule as "Type::member = value; rule".
   std::optional<std::string> Validate(const S& s) const {
     for (const Field<S>& f : fields) {
-      if (auto rule = f.check(s)) return type_name + "::" + f.member + " = " + f.write(s) + "; " + *rule;
+      if (auto rule = f.check(s)) return type_name + "::" + f.member + " = " + f.show(s) + "; " + *rule;
     }
     return std::nullopt;
   }

@@ -54,6 +54,7 @@ class Reader {
     }
     return static_cast<int>(table_.source().begin.line);
   }
+  const std::string& file() const { return file_; }
   int TableLine() const { return static_cast<int>(table_.source().begin.line); }
   [[noreturn]] void Fail(const std::string& key, const std::string& message) const {
     throw ParseError(file_, Line(key), Path(key) + ": " + message);
