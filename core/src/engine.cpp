@@ -9,6 +9,7 @@
 
 #include "flctune/core/membership.hpp"
 #include "flctune/core/norms.hpp"
+#include "flctune/core/rule.hpp"
 
 namespace flctune::core {
 namespace {
@@ -39,6 +40,9 @@ void ValidateTerm(const Term& term, const std::string& where, int input_count,
   const int n = static_cast<int>(term.parameters.size());
   const int expected = ExpectedParameterCount(term.kind);
   if (term.name.empty()) errors->push_back(where + ": a term has an empty name");
+  if (IsHedgeName(term.name)) {
+    errors->push_back(where + ": term '" + term.name + "' is named like a hedge; rename it (rule.hpp)");
+  }
   if (expected >= 0 && n != expected) {
     errors->push_back(at + ": takes " + std::to_string(expected) + " parameters, has " + std::to_string(n));
     return;

@@ -5,6 +5,7 @@
 #include <stdexcept>
 
 #include "flctune/core/error.hpp"
+#include "flctune/core/rule.hpp"
 #include "formats_common.hpp"
 
 namespace flctune::core {
@@ -668,7 +669,7 @@ class FclReader {
       const PendingBlock& pending = pending_[b];
       for (const PendingRule& r : pending.rules) {
         try {
-          Rule rule = ParseRuleText(r.text, engine_);
+          Rule rule = ParseRule(engine_, r.text, RuleSyntax::Fcl());
           rule.enabled = r.enabled;
           block.rules.push_back(std::move(rule));
         } catch (const std::invalid_argument& e) {
@@ -912,7 +913,7 @@ std::string WriteFcl(const Engine& engine, FclDialect dialect) {
     }
     for (std::size_t r = 0; r < b.rules.size(); ++r) {
       if (!b.rules[r].enabled) fcl << "  " << kAnnotation << " rule-enabled: false\n";
-      fcl << "  RULE " << r + 1 << " : " << FormatRuleText(b.rules[r], engine, iec) << ";\n";
+      fcl << "  RULE " << r + 1 << " : " << FormatRule(engine, b.rules[r], iec ? RuleSyntax::Fcl() : RuleSyntax::Json()) << ";\n";
     }
     fcl << "END_RULEBLOCK\n\n";
   }

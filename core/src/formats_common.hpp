@@ -80,16 +80,7 @@ Term ParseTermText(std::string name, std::string_view text, int n_inputs);
 // Parameters in FLL order followed by the height when it is not 1.
 std::vector<double> TermValuesWithHeight(const Term& t);
 
-// ---- rules ------------------------------------------------------------------
-// Parses rule text (engine.hpp grammar; keywords if/then/and/or/is/with and
-// hedges in any case; "," also separates conclusions, as in IEC FCL).
-// Names must refer to variables and terms of `engine`. Throws
-// invalid_argument "expected 'then', found 'x'" / "unknown variable 'foo'".
-Rule ParseRuleText(std::string_view text, const Engine& engine);
-// Prints a rule in FLL spelling (lowercase keywords), parenthesising "or"
-// inside "and"; "with w" only when w != 1. `upper_keywords` gives FCL's
-// IF/THEN/IS/AND/OR/WITH.
-std::string FormatRuleText(const Rule& rule, const Engine& engine, bool upper_keywords = false);
+// Rule text: core/rule.hpp (ParseRule/FormatRule with RuleSyntax::Fcl() or Json()).
 
 // Throws flctune::ParseError(source, 0, ...) listing Engine::Validate()'s
 // messages when the engine is not valid.

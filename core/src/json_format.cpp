@@ -9,6 +9,7 @@
 #include <nlohmann/json.hpp>
 
 #include "flctune/core/error.hpp"
+#include "flctune/core/rule.hpp"
 #include "formats_common.hpp"
 
 namespace flctune::core {
@@ -481,7 +482,7 @@ class JsonReader {
           Fail(q, "expected rule text or {\"rule\": text, \"enabled\": bool}, found " + TypeName(rj));
         }
         try {
-          Rule rule = ParseRuleText(text, engine_);
+          Rule rule = ParseRule(engine_, text, RuleSyntax::Json());
           rule.enabled = enabled;
           block.rules.push_back(std::move(rule));
         } catch (const std::invalid_argument& e) {
@@ -603,7 +604,7 @@ std::string WriteJson(const Engine& engine) {
     for (std::size_t r = 0; r < block.rules.size(); ++r) {
       const Rule& rule = block.rules[r];
       out << (r ? ",\n" : "\n") << "        ";
-      const std::string text = S(FormatRuleText(rule, engine));
+      const std::string text = S(FormatRule(engine, rule, RuleSyntax::Json()));
       if (rule.enabled) {
         out << text;
       } else {

@@ -102,7 +102,7 @@ TEST(Rule, OutputsMayAppearInTheAntecedent) {
 TEST(Rule, ErrorsNameTheOffendingToken) {
   const Engine e = TwoInOneOut();
   EXPECT_NE(Message(e, "if q is low then y is big").find("unknown variable 'q'"), std::string::npos);
-  EXPECT_NE(Message(e, "if a is medium then y is big").find("found 'medium'"), std::string::npos);
+  EXPECT_NE(Message(e, "if a is medium then y is big").find("unknown term 'medium' of variable 'a'"), std::string::npos);
   EXPECT_NE(Message(e, "if a is low then y is big").find("(no error)"), std::string::npos);
   EXPECT_NE(Message(e, "if a is low y is big").find("expected 'then', found 'y'"), std::string::npos);
   EXPECT_NE(Message(e, "a is low then y is big").find("expected 'if', found 'a'"), std::string::npos);
