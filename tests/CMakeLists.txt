@@ -3,12 +3,17 @@
 find_package(GTest REQUIRED)
 include(GoogleTest)
 
+# The LD_PRELOAD shim of the disk-full tests (apps/run_directory_test.cpp).
+add_library(flctune_enospc_shim SHARED apps/enospc_shim.cpp)
+target_link_libraries(flctune_enospc_shim PRIVATE ${CMAKE_DL_LIBS})
+
 # Paths the tests need; absolute paths exist only in the build tree, never in git.
 set(FLCTUNE_TEST_DEFS
   FLCTUNE_SOURCE_DIR="${CMAKE_SOURCE_DIR}"
   FLCTUNE_FIXTURES_DIR="${CMAKE_CURRENT_SOURCE_DIR}/fixtures"
   FLCTUNE_SHARED_DATA_DIR="${CMAKE_SOURCE_DIR}/../shared/data"
   FLCTUNE_CLI="$<TARGET_FILE:flctune>"
+  FLCTUNE_ENOSPC_SHIM="$<TARGET_FILE:flctune_enospc_shim>"
   FLCTUNE_FUZZYLITE_EXAMPLES="/usr/share/doc/fuzzylite/examples")
 
 function(flctune_tests module)
@@ -20,7 +25,7 @@ function(flctune_tests module)
     target_include_directories(${target} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
     target_link_libraries(${target} PRIVATE ${ARGN} GTest::gtest GTest::gtest_main flctune_warnings)
     target_compile_definitions(${target} PRIVATE ${FLCTUNE_TEST_DEFS})
-    add_dependencies(${target} flctune)
+    add_dependencies(${target} flctune flctune_enospc_shim)
     gtest_discover_tests(${target} TEST_PREFIX "${module}." DISCOVERY_TIMEOUT 60
                          PROPERTIES LABELS ${module})
   endforeach()
@@ -31,3 +36,4 @@ flctune_tests(core flctune::core)
 flctune_tests(optimizers flctune::optimizers)
 flctune_tests(sim flctune::sim flctune::core)
 flctune_tests(apps flctune::apps)
+add_subdirectory(fuzz)

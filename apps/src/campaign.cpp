@@ -5,7 +5,9 @@
 
 #include <chrono>
 #include <cmath>
+#include <cerrno>
 #include <cstdio>
+#include <cstring>
 #include <filesystem>
 #include <functional>
 #include <limits>
@@ -15,6 +17,7 @@
 #include <nlohmann/json.hpp>
 
 #include "flctune/apps/controller_file.hpp"
+#include "flctune/apps/run_directory.hpp"
 #include "campaign_internal.hpp"
 #include "flctune/base/atomic_file.hpp"
 #include "flctune/core/formats.hpp"
@@ -144,7 +147,41 @@ void Write(const fs::path& dir, const std::string& name, const std::string& text
   WriteFileAtomic((dir / name).string(), text);
 }
 
-fs::path PrepareRunDirectory(const CampaignConfig& config, const TuneOptions& options, nlohmann::json* checkpoint) {
+namespace {
+
+// A clear error before any work when DIR cannot be written: its parent (the
+// first that exists) is read-only, not a directory, or not writable.
+void CheckWritableParent(const fs::path& dir) {
+  std::error_code ec;
+  fs::path parent = fs::absolute(dir, ec).parent_path();
+  while (!parent.empty() && !fs::exists(parent, ec) && parent != parent.parent_path()) parent = parent.parent_path();
+  if (!fs::is_directory(parent, ec)) {
+    throw std::runtime_error(dir.string() + ": cannot create the run directory: " + parent.string() +
+                             " is not a directory");
+  }
+  if (::access(parent.c_str(), W_OK) != 0) {
+    throw std::runtime_error(dir.string() + ": cannot create the run directory in " + parent.string() + " (" +
+                             std::strerror(errno) + ")");
+  }
+}
+
+// The "NAME.tmp.PID" files a process killed inside WriteFileAtomic left
+// (nobody else writes the directory while its lock is held).
+void RemoveTemporaries(const fs::path& dir) {
+  std::error_code ec;
+  for (const auto& entry : fs::directory_iterator(dir, ec)) {
+    const std::string name = entry.path().filename().string();
+    const std::size_t at = name.rfind(".tmp.");
+    if (at == std::string::npos || at + 5 >= name.size()) continue;
+    if (name.find_first_not_of("0123456789", at + 5) != std::string::npos) continue;
+    fs::remove(entry.path(), ec);
+  }
+}
+
+}  // namespace
+
+fs::path PrepareRunDirectory(const CampaignConfig& config, const TuneOptions& options, nlohmann::json* checkpoint,
+                             RunDirectoryLock& lock) {
   if (options.out_dir.empty()) throw std::runtime_error("no run directory (--out DIR)");
   const fs::path dir = fs::path(options.out_dir);
   std::error_code ec;
@@ -153,10 +190,12 @@ fs::path PrepareRunDirectory(const CampaignConfig& config, const TuneOptions& op
     if (!fs::exists(cp, ec)) {
       throw std::runtime_error(cp.string() + ": nothing to resume (no checkpoint; run without --resume to start)");
     }
-    *checkpoint = opt::ReadCheckpoint(cp.string());
-    if (!checkpoint->is_object() || checkpoint->value("format", "") != kCheckpointFormat) {
-      throw std::runtime_error(cp.string() + ": not a flctune campaign checkpoint");
+    if (::access(dir.c_str(), W_OK) != 0) {
+      throw std::runtime_error(dir.string() + ": cannot resume in this directory (" + std::strerror(errno) + ")");
     }
+    lock.Acquire(dir.string());  // before reading: the holder may be rewriting the checkpoint
+    RemoveTemporaries(dir);
+    *checkpoint = ReadCampaignCheckpoint(cp.string());
     if (checkpoint->value("fingerprint", "") != WriteResolvedCampaign(config, false)) {
       throw std::runtime_error(cp.string() + ": the campaign differs from the one this run was started with (compare " +
                                (dir / "campaign.toml").string() + "); resume needs the same campaign and overrides");
@@ -164,20 +203,29 @@ fs::path PrepareRunDirectory(const CampaignConfig& config, const TuneOptions& op
     return dir;
   }
   if (fs::exists(dir, ec) && !(fs::is_directory(dir, ec) && fs::is_empty(dir, ec))) {
+    if (const long pid = RunDirectoryLock::Holder(dir.string())) {
+      throw std::runtime_error(dir.string() + ": in use by process " + std::to_string(pid) +
+                               " (another flctune run holds " + (dir / ".lock").string() + "); not replaced, even with --force");
+    }
     if (!options.force) {
       throw std::runtime_error(dir.string() + ": exists; use --force to replace it or --resume to continue it");
     }
   }
+  CheckWritableParent(dir);
   if (!dir.parent_path().empty()) fs::create_directories(dir.parent_path(), ec);
   const fs::path tmp = fs::path(dir.string() + ".tmp-" + std::to_string(static_cast<long>(::getpid())));
   fs::remove_all(tmp, ec);
-  if (!fs::create_directory(tmp, ec)) throw std::runtime_error(tmp.string() + ": cannot create (" + ec.message() + ")");
+  if (!fs::create_directory(tmp, ec)) {
+    throw std::runtime_error(dir.string() + ": cannot create the run directory (" + tmp.string() + ": " + ec.message() + ")");
+  }
   try {
     Write(tmp, "campaign.toml", WriteResolvedCampaign(config, true));
     if (options.parallelism == Parallelism::kIslands) fs::create_directory(tmp / "islands");
+    lock.Acquire(tmp.string());  // the lock is on the file, so it moves with the rename
     if (fs::exists(dir)) fs::remove_all(dir);
     fs::rename(tmp, dir);
   } catch (const std::exception& e) {
+    lock.Release();
     fs::remove_all(tmp, ec);
     throw std::runtime_error(dir.string() + ": cannot create the run directory: " + e.what());
   }
@@ -264,6 +312,16 @@ void WriteOutputs(const CampaignConfig& c, const CampaignInputs& in, const Navig
                   std::uint64_t session_start_evals, const nlohmann::json& parallel,
                   std::chrono::steady_clock::time_point t0, TuneResult& result) {
   book.Report(result);
+  // A stop signal (SIGINT/SIGTERM) during the outputs ends the run here as
+  // interrupted: the checkpoint is already marked finished, so --resume
+  // writes every output again from it. Each file is written atomically, so
+  // none is ever half-written.
+  const auto stopped = [&] {
+    if (!options.stop || !options.stop->load()) return false;
+    result.status = TuneStatus::kInterrupted;
+    return true;
+  };
+  if (stopped()) return;
   if (options.status) options.status("writing the tuned rule set");
   const core::Engine tuned = in.codec.Decode(book.best_genome);
   const sim::PipelineOptions tuned_pipeline = in.codec.DecodePipeline(book.best_genome);
@@ -297,10 +355,12 @@ void WriteOutputs(const CampaignConfig& c, const CampaignInputs& in, const Navig
   result.comparison = Compare({{"hand-made", in.template_engine, in.template_pipeline}, {"tuned", tuned, tuned_pipeline}},
                               in.test, c.test.spec, co);
   const double compare_s = Since(tc);
+  if (stopped()) return;
   const std::string comparison_md = ComparisonMarkdown(result.comparison);
   Write(dir, "comparison.md", comparison_md);
   Write(dir, "comparison.json", ComparisonJson(result.comparison).dump(1) + "\n");
 
+  if (stopped()) return;
   if (options.status) options.status("writing the report");
   Write(dir, "convergence.svg", ConvergenceSvg(book.log));
   std::vector<std::string> mf_files;
@@ -344,6 +404,7 @@ void WriteOutputs(const CampaignConfig& c, const CampaignInputs& in, const Navig
       Write(dir, "trajectory_" + std::to_string(k) + ".svg", TrajectorySvg(in.test[static_cast<std::size_t>(k)], traces));
     }
   }
+  if (stopped()) return;
   result.stats = objective.stats();
   result.total_s = Since(t0);
   Write(dir, "report.md", ReportMarkdown(c, in, result, mf_files, !constant_outputs.empty(), trajectories, comparison_md));
@@ -523,8 +584,9 @@ TuneResult RunSinglePopulation(const CampaignConfig& config, const CampaignInput
   const bool distributed = options.parallelism == Parallelism::kMasterWorker && options.comm && options.comm->size() > 1;
   nlohmann::json checkpoint;  // null for a fresh run
   fs::path dir;
+  RunDirectoryLock lock;  // held until the run returns
   auto prepare = [&] {
-    dir = PrepareRunDirectory(config, options, &checkpoint);
+    dir = PrepareRunDirectory(config, options, &checkpoint, lock);
     if (!checkpoint.is_null()) CheckResumable(checkpoint, dir / "checkpoint.json", options.parallelism, 1, config.file);
   };
   const NavigationObjective objective = MakeObjective(config, inputs);

@@ -12,6 +12,7 @@
 #include <nlohmann/json.hpp>
 
 #include "flctune/apps/campaign.hpp"
+#include "flctune/apps/run_directory.hpp"
 #include "flctune/optimizers/memetic.hpp"
 
 namespace flctune::apps::internal {
@@ -102,8 +103,12 @@ void Write(const fs::path& dir, const std::string& name, const std::string& text
 
 // Step 0 of campaign.hpp: a fresh run directory (with campaign.toml) or the
 // checkpoint of a run to resume (`*checkpoint`, else null). Throws
-// std::runtime_error naming the path and what to do.
-fs::path PrepareRunDirectory(const CampaignConfig& config, const TuneOptions& options, nlohmann::json* checkpoint);
+// std::runtime_error naming the path and what to do: a parent that cannot
+// be written, a directory another run holds (`lock`, run_directory.hpp;
+// held on return until the caller releases it), a checkpoint that
+// ReadCampaignCheckpoint refuses (a ParseError).
+fs::path PrepareRunDirectory(const CampaignConfig& config, const TuneOptions& options, nlohmann::json* checkpoint,
+                             RunDirectoryLock& lock);
 
 // The `parallel` object of a checkpoint ({"mode", "islands"}); a checkpoint
 // without one is a single-population run (single or master–worker).

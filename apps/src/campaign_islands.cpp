@@ -61,9 +61,10 @@ TuneResult Run(const CampaignConfig& c, const CampaignInputs& in, const TuneOpti
   // reads what it resumes from.
   const fs::path dir(options.out_dir);
   nlohmann::json checkpoint;
+  RunDirectoryLock lock;  // rank 0's, held until the run returns
   Agreed(comm, true, [&] {
     if (auto e = opt::Validate(c.islands, InitialBatchSize(c))) throw std::runtime_error(c.file + ": islands: " + *e);
-    if (island == 0) PrepareRunDirectory(c, options, &checkpoint);
+    if (island == 0) PrepareRunDirectory(c, options, &checkpoint, lock);
   });
   Bookkeeping book;
   ValidationCache cache;  // this island's

@@ -154,7 +154,10 @@ class FclReader {
       if (head == "FUNCTION_BLOCK") {
         if (saw_function_block) Fail(s.line, "expected one FUNCTION_BLOCK, found a second");
         saw_function_block = true;
-        engine_.name = w.size() > 1 ? Trim(s.text.substr(s.text.find(w[1]))) : std::string();
+        // The name is the rest of the statement after the keyword (searched
+        // past it: "FUNCTION_BLOCK LOCK" must not find "LOCK" inside the keyword).
+        const std::size_t after_keyword = s.text.find(w[0]) + w[0].size();
+        engine_.name = w.size() > 1 ? Trim(s.text.substr(s.text.find(w[1], after_keyword))) : std::string();
         ++i;
       } else if (head == "END_FUNCTION_BLOCK") {
         saw_end = true;

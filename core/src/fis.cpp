@@ -225,6 +225,9 @@ class FisReader {
         if (c != '\'') unquoted += c;
       }
       line = Trim(unquoted);
+      // A line of quotes only ('') would reach the rule rows as an empty
+      // text, which means "annotation" there (and had no line).
+      if (line.empty()) Fail(number, "expected a section, key or rule row, found only quotes " + Quote(Trim(raw)));
       if (line[0] == '[') {
         Section s;
         s.header_line = number;

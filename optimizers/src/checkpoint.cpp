@@ -7,6 +7,7 @@
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
+#include <cstdint>
 #include <cstring>
 #include <fstream>
 #include <sstream>
@@ -69,8 +70,59 @@ std::vector<std::vector<double>> DecodeMatrix(const nlohmann::json& j, const std
   return m;
 }
 
+std::string CheckpointChecksum(const nlohmann::json& j) {
+  // FNV-1a over the compact dump, which is canonical (keys sorted, numbers
+  // printed to round trip), so parse(file).dump() reproduces what was hashed.
+  nlohmann::json body = j;
+  if (body.is_object()) body.erase("checksum");
+  const std::string text = body.dump();
+  std::uint64_t h = 14695981039346656037ull;
+  for (const char c : text) {
+    h ^= static_cast<unsigned char>(c);
+    h *= 1099511628211ull;
+  }
+  char buffer[32];
+  std::snprintf(buffer, sizeof buffer, "fnv1a64:%016llx", static_cast<unsigned long long>(h));
+  return buffer;
+}
+
 void WriteCheckpointAtomic(const std::string& path, const nlohmann::json& j) {
-  WriteFileAtomic(path, j.dump(1) + "\n");
+  nlohmann::json stamped = j;
+  stamped["checksum"] = CheckpointChecksum(j);
+  WriteFileAtomic(path, stamped.dump(1) + "\n");
+}
+
+nlohmann::json ParseCheckpoint(const std::string& text, const std::string& path, bool verify_checksum) {
+  nlohmann::json j;
+  try {
+    j = nlohmann::json::parse(text);
+  } catch (const nlohmann::json::exception& e) {
+    // Parse errors (and out_of_range for a number too large, "1e400") carry
+    // a byte offset; turn it into a line for the usual "file:line: message".
+    std::size_t byte = text.size();
+    if (const auto* pe = dynamic_cast<const nlohmann::json::parse_error*>(&e)) byte = pe->byte;
+    std::size_t line = 1;
+    const std::size_t end = std::min<std::size_t>(byte, text.size());
+    for (std::size_t i = 0; i + 1 < end; ++i) line += text[i] == '\n';
+    // nlohmann quotes everything read since the last token ("last read: ..."),
+    // which for a cut string is most of the file: keep the explanation only.
+    std::string what = e.what();
+    const std::size_t last_read = what.find("; last read: ");
+    if (last_read != std::string::npos) what.resize(last_read);
+    throw std::runtime_error(path + ":" + std::to_string(line) + ": invalid JSON: " + what);
+  }
+  if (!j.is_object()) throw std::runtime_error(path + ": not a checkpoint (expected a JSON object)");
+  if (verify_checksum) {
+    const auto it = j.find("checksum");
+    if (it == j.end() || !it->is_string()) {
+      throw std::runtime_error(path + ": no checksum (not written by flctune, or cut short)");
+    }
+    if (it->get<std::string>() != CheckpointChecksum(j)) {
+      throw std::runtime_error(path + ": checksum mismatch (the file was changed or damaged after it was written)");
+    }
+  }
+  j.erase("checksum");
+  return j;
 }
 
 nlohmann::json ReadCheckpoint(const std::string& path) {
@@ -78,16 +130,7 @@ nlohmann::json ReadCheckpoint(const std::string& path) {
   if (!in) throw std::runtime_error(path + ": cannot open checkpoint");
   std::ostringstream os;
   os << in.rdbuf();
-  const std::string text = os.str();
-  try {
-    return nlohmann::json::parse(text);
-  } catch (const nlohmann::json::parse_error& e) {
-    // Turn the byte offset into a line for the usual "file:line: message".
-    std::size_t line = 1;
-    const std::size_t end = std::min<std::size_t>(e.byte, text.size());
-    for (std::size_t i = 0; i + 1 < end; ++i) line += text[i] == '\n';
-    throw std::runtime_error(path + ":" + std::to_string(line) + ": invalid JSON: " + e.what());
-  }
+  return ParseCheckpoint(os.str(), path);
 }
 
 }  // namespace flctune::opt

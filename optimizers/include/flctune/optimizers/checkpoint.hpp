@@ -32,13 +32,29 @@ std::vector<double> DecodeDoubles(const nlohmann::json& j, const std::string& wh
 nlohmann::json EncodeMatrix(const std::vector<std::vector<double>>& m);
 std::vector<std::vector<double>> DecodeMatrix(const nlohmann::json& j, const std::string& what = "matrix");
 
-// Writes j (dumped with 1-space indent) to path atomically; see the model
-// above. Throws std::runtime_error "path: what failed: strerror" on any I/O error
-// (the temporary file is removed).
+// "fnv1a64:<16 hex digits>": FNV-1a of j.dump() without its "checksum" key.
+// The compact dump is canonical (sorted keys, round-trip numbers), so the
+// text of a file parsed back hashes the same; any changed byte of a value
+// (a flipped digit inside a number) changes it.
+std::string CheckpointChecksum(const nlohmann::json& j);
+
+// Writes j, plus "checksum": CheckpointChecksum(j), dumped with 1-space
+// indent, to path atomically; see the model above. Throws std::runtime_error
+// "path: what failed (strerror)" on any I/O error, ENOSPC included (the
+// temporary file is removed and the previous file at path is untouched).
 void WriteCheckpointAtomic(const std::string& path, const nlohmann::json& j);
 
-// Reads a JSON file. Throws std::runtime_error "path: cannot open" or
-// "path:line: parse error ..." for malformed JSON.
+// Parses checkpoint text read from `path` and returns the object without its
+// "checksum". Throws std::runtime_error "path:line: invalid JSON: ..." for
+// text that is not JSON (a truncated file), "path: not a checkpoint ..." for
+// JSON that is not an object, and, with verify_checksum, "path: no checksum
+// ..." or "path: checksum mismatch ..." for a file changed after it was
+// written. verify_checksum = false is for the fuzz harness, which must get
+// past the checksum to reach the decoders.
+nlohmann::json ParseCheckpoint(const std::string& text, const std::string& path, bool verify_checksum = true);
+
+// Reads and parses the file at `path` (ParseCheckpoint); "path: cannot open
+// checkpoint" when it cannot be read.
 nlohmann::json ReadCheckpoint(const std::string& path);
 
 }  // namespace flctune::opt

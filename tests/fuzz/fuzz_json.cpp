@@ -1,0 +1,7 @@
+// libFuzzer harness: the JSON rule-set reader (core/src/json_format.cpp), plus the write/read fixed point.
+#include "rule_set_harness.hpp"
+
+extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
+  flctune::fuzz::FuzzRuleSet(data, size, flctune::core::RuleSetFormat::kJson);
+  return 0;
+}
