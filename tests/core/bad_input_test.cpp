@@ -218,11 +218,12 @@ TEST(BadInput, DeepNestingIsRefusedNotRecursedInto) {
   }
 }
 
-TEST(BadInput, HugeAndTinyNumbersAreErrorsNotInfinities) {
+TEST(BadInput, HugeNumbersAreErrorsNotInfinitiesTinyOnesZero) {
   std::string fis = testing::ReadText(testing::FixturesDir() / "valid.fis");
   const std::string mf = "MF1='poor':'trimf',[0 0 5]";
-  for (const std::string& number : {std::string("1e-400"), std::string("-1e309"), "0." + std::string(400, '0') + "1",
-                                    std::string(310, '9')}) {
+  // (A decimal without exponent below the smallest denormal is still refused:
+  // base::ParseNumber decides under- from overflow by the exponent's sign.)
+  for (const std::string& number : {std::string("-1e309"), std::string(310, '9'), "0." + std::string(400, '0') + "1"}) {
     std::string text = fis;
     text.replace(text.find(mf), mf.size(), "MF1='poor':'trimf',[0 0 " + number + "]");
     try {
@@ -232,6 +233,12 @@ TEST(BadInput, HugeAndTinyNumbersAreErrorsNotInfinities) {
       EXPECT_EQ(e.line(), 17);
       EXPECT_NE(std::string(e.what()).find("does not fit a double"), std::string::npos) << e.what();
     }
+  }
+  // Tiny numbers underflow to 0, as in every format (base/numbers.hpp; issue 16).
+  for (const std::string& number : {std::string("1e-400"), std::string("-1e-400")}) {
+    std::string tiny = fis;
+    tiny.replace(tiny.find(mf), mf.size(), "MF1='poor':'trimf',[" + number + " 0 5]");
+    EXPECT_EQ(ReadFis(tiny, "n.fis").inputs[0].terms[0].parameters[0], 0.0) << number;  // -0 == 0
   }
   // Large but representable numbers are fine and exact.
   std::string text = fis;
