@@ -51,6 +51,7 @@ add_subdirectory(core)
 add_subdirectory(sim)
 add_subdirectory(optimizers)
 add_subdirectory(apps)
+add_subdirectory(python)  # the Python module (python/CMakeLists.txt; optional)
 
 if(FLCTUNE_TESTS)
   enable_testing()

@@ -31,3 +31,8 @@ flctune_tests(core flctune::core)
 flctune_tests(optimizers flctune::optimizers)
 flctune_tests(sim flctune::sim flctune::core)
 flctune_tests(apps flctune::apps)
+
+# pytest (tests/python; Debian's python3-pytest) on the module of the build tree.
+if(FLCTUNE_PYTHON_DIR)
+  add_subdirectory(python)
+endif()

@@ -14,7 +14,7 @@
 #include "commands.hpp"
 #include "output.hpp"
 #include "flctune/core/error.hpp"
-#include "flctune/core/evaluate.hpp"
+#include "flctune/apps/infer.hpp"
 #include "flctune/core/fld.hpp"
 #include "flctune/core/formats.hpp"
 
@@ -45,14 +45,19 @@ void RunInfer(const InferArgs& a) {
   core::Dataset result;
   for (const core::InputVariable& v : engine.inputs) result.names.push_back(v.name);
   for (const core::OutputVariable& v : engine.outputs) result.names.push_back(v.name);
-  result.rows.reserve(data.rows.size());
-  core::EvaluationState state;
-  std::vector<double> inputs(engine.inputs.size());
+  std::vector<double> inputs;
+  inputs.reserve(data.rows.size() * columns.size());
   for (const std::vector<double>& row : data.rows) {
-    for (std::size_t i = 0; i < columns.size(); ++i) inputs[i] = row[columns[i]];
-    std::vector<double> out_row = inputs;
-    const std::vector<double> outputs = core::Evaluate(engine, inputs, &state);
-    out_row.insert(out_row.end(), outputs.begin(), outputs.end());
+    for (const int c : columns) inputs.push_back(row[static_cast<std::size_t>(c)]);
+  }
+  const std::vector<double> outputs = apps::InferRows(engine, inputs.data(), data.rows.size());
+  const std::size_t n_in = columns.size(), n_out = engine.outputs.size();
+  result.rows.reserve(data.rows.size());
+  for (std::size_t r = 0; r < data.rows.size(); ++r) {
+    std::vector<double> out_row(inputs.begin() + static_cast<std::ptrdiff_t>(r * n_in),
+                                inputs.begin() + static_cast<std::ptrdiff_t>((r + 1) * n_in));
+    out_row.insert(out_row.end(), outputs.begin() + static_cast<std::ptrdiff_t>(r * n_out),
+                   outputs.begin() + static_cast<std::ptrdiff_t>((r + 1) * n_out));
     result.rows.push_back(std::move(out_row));
   }
   WriteOutput(a.output.empty() ? "-" : a.output, core::WriteFld(result));

@@ -2,9 +2,6 @@
 
 #include <stdexcept>
 
-#include "flctune/core/formats.hpp"
-#include "flctune/sim/scenario_set.hpp"
-
 namespace flctune::cli {
 
 void AddSimOptions(CLI::App* cmd, SimArgs* a) {
@@ -21,26 +18,10 @@ void AddSimOptions(CLI::App* cmd, SimArgs* a) {
   cmd->add_flag("--no-noise", a->no_noise, "noiseless depth readings");
 }
 
-SimSetup LoadSimSetup(const SimArgs& a) {
-  SimSetup s;
-  if (!a.robot.empty()) s.config = sim::LoadRobotConfig(a.robot);
-  s.controller = apps::LoadControllerFile(a.controller);
-  s.factory = apps::MakeControllerFactory(s.controller, s.config);
-  sim::LoadOptions lo;
-  lo.robot_radius_m = s.config.robot.radius_m;
-  s.scenarios = sim::LoadScenarioSet(a.scenarios, lo);
-  if (s.scenarios.empty()) throw std::invalid_argument(a.scenarios + ": the scenario set is empty");
-  apps::CheckControllerOnScenarios(s.controller, s.scenarios, s.config.robot);
-  return s;
-}
+SimSetup LoadSimSetup(const SimArgs& a) { return apps::LoadSimSetup(a.controller, a.scenarios, a.robot); }
 
 sim::BatchOptions BatchOptionsFor(const SimSetup& s, const SimArgs& a) {
-  sim::BatchOptions b;
-  b.noise_seed = a.seed;
-  b.sensor_noise = !a.no_noise;
-  b.world = s.config.world;
-  b.odometry = s.config.odometry;
-  return b;
+  return apps::BatchOptionsFor(s, a.seed, !a.no_noise);
 }
 
 sim::EpisodeResult RunTracedEpisode(const SimSetup& s, const SimArgs& a, long long index,

@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "flctune/apps/controller_file.hpp"
+#include "flctune/apps/sim_setup.hpp"
 #include "flctune/sim/episode.hpp"
 #include "flctune/sim/robot_config.hpp"
 #include "flctune/sim/scenario.hpp"
@@ -27,15 +28,10 @@ struct SimArgs {
 // Adds CONTROLLER, --scenarios, --robot, --seed, --no-noise to `cmd`.
 void AddSimOptions(CLI::App* cmd, SimArgs* args);
 
-struct SimSetup {
-  sim::RobotConfig config;
-  apps::ControllerFile controller;  // rule set + pipeline (apps/controller_file.hpp)
-  sim::ControllerFactory factory;   // the controller of one episode
-  std::vector<sim::Scenario> scenarios;
-};
+using apps::SimSetup;  // apps/sim_setup.hpp
 
-// Loads everything; throws flctune::ParseError / std::invalid_argument with
-// file:line messages. An empty scenario set is an error.
+// apps::LoadSimSetup of the arguments; throws flctune::ParseError /
+// std::invalid_argument with file:line messages. An empty scenario set is an error.
 SimSetup LoadSimSetup(const SimArgs& args);
 
 // The BatchOptions of `args` (seed, noise, physics, odometry).

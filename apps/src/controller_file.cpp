@@ -195,15 +195,18 @@ sim::ControllerFactory MakeControllerFactory(std::shared_ptr<const core::Navigat
                                   sensor);
 }
 
-sim::ControllerFactory MakeControllerFactory(const ControllerFile& c, const sim::RobotConfig& robot) {
-  std::shared_ptr<const core::NavigationController> nav;
+std::shared_ptr<const core::NavigationController> MakeNavigationController(const ControllerFile& c,
+                                                                          const sim::RobotConfig& robot) {
   try {
-    nav = std::make_shared<const core::NavigationController>(c.rules,
-                                                             sim::NavigationOptionsFor(robot.robot, robot.sensor, c.pipeline.perception));
+    return std::make_shared<const core::NavigationController>(
+        c.rules, sim::NavigationOptionsFor(robot.robot, robot.sensor, c.pipeline.perception));
   } catch (const std::invalid_argument& e) {
     throw std::invalid_argument(c.rules_path + ": " + e.what());
   }
-  return MakeControllerFactory(std::move(nav), c.pipeline, robot.robot, robot.sensor);
+}
+
+sim::ControllerFactory MakeControllerFactory(const ControllerFile& c, const sim::RobotConfig& robot) {
+  return MakeControllerFactory(MakeNavigationController(c, robot), c.pipeline, robot.robot, robot.sensor);
 }
 
 void CheckControllerOnScenarios(const ControllerFile& c, const std::vector<sim::Scenario>& scenarios,

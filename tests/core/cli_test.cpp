@@ -164,7 +164,7 @@ TEST(Cli, ExportThenInferGivesTheSameOutputs) {
   }
   const Result bad_format = RunCli("export " + Quote(fll) + " --format yaml");
   EXPECT_EQ(bad_format.exit_code, 2);  // a usage error
-  EXPECT_NE(bad_format.err.find("expected fll, fis, fcl or json"), std::string::npos);
+  EXPECT_NE(bad_format.err.find("expected fll, fis, fcl, json or c"), std::string::npos);
 }
 
 TEST(Cli, InfoDescribesTheEngine) {

@@ -86,6 +86,13 @@ std::string WriteControllerToml(const std::string& description, const std::strin
 // The pipeline for a robot: the planner's radius is the robot's.
 sim::PipelineOptions PipelineForRobot(sim::PipelineOptions pipeline, const sim::RobotDef& robot);
 
+// The compiled rule set with NavigationOptions from robot, sensor and the
+// pipeline's perception (the local controller of MakeControllerFactory).
+// Throws std::invalid_argument "PATH: ..." when the rule set lacks the
+// navigation schema.
+std::shared_ptr<const core::NavigationController> MakeNavigationController(const ControllerFile& controller,
+                                                                          const sim::RobotConfig& robot);
+
 // One sim::Controller per call: the compiled rule set (NavigationOptions
 // from robot and sensor) inside the pipeline. Throws std::invalid_argument
 // "PATH: ..." when the rule set lacks the navigation schema.

@@ -187,6 +187,7 @@ class CompiledEngine {
 
  private:
   friend CompiledEngine Compile(const Engine& engine);
+  friend struct CSourceWriter;  // export_c.cpp: C code generated from these arrays
   struct Impl;  // compile-time helpers live in compiled.cpp
 
   // --- terms: every term of every variable, inputs first -----------------

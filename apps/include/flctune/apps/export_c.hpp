@@ -1,0 +1,37 @@
+// `flctune export CONTROLLER --format c -o DIR` and the Python module's
+// Controller.export(DIR, "c"): NAME.h and NAME.c (core/export_c.hpp) for a
+// controller file.
+//
+// What is exported: the rule set (NAME_infer, NAME_infer_r) and, when the
+// rule set has the navigation schema, NAME_command: the NaN policy, fusion
+// and limits of core::NavigationController with the NavigationOptions of
+// the robot (sim::NavigationOptionsFor). Not supported, refused with a
+// message naming the stage: a perception stage (obstacle memory, custom
+// sectors) and guidance other than "goal" (map/online path planning); the
+// C code would have to carry the memory grid and the A* planner.
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include "flctune/apps/controller_file.hpp"
+#include "flctune/sim/robot_config.hpp"
+
+namespace flctune::apps {
+
+struct CExportResult {
+  std::vector<std::string> files;  // DIR/NAME.h, DIR/NAME.c
+  bool has_command = false;        // NAME_command written (navigation schema present)
+};
+
+// The default NAME: the controller file's stem, non-identifier characters
+// replaced by _ (a leading digit gets a _ in front).
+std::string DefaultCName(const std::string& controller_path);
+
+// Writes DIR/NAME.h and DIR/NAME.c (each atomically; DIR is created).
+// Throws std::invalid_argument "CONTROLLER: C export: ..." for what is not
+// supported, std::runtime_error for I/O errors.
+CExportResult WriteCExport(const ControllerFile& controller, const sim::RobotConfig& robot, const std::string& dir,
+                           const std::string& name);
+
+}  // namespace flctune::apps

@@ -1,0 +1,68 @@
+#include "flctune/apps/export_c.hpp"
+
+#include <filesystem>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include "flctune/base/atomic_file.hpp"
+#include "flctune/core/export_c.hpp"
+#include "flctune/sim/fuzzy_controller.hpp"
+
+namespace flctune::apps {
+
+std::string DefaultCName(const std::string& controller_path) {
+  std::string name = std::filesystem::path(controller_path).stem().string();
+  for (char& c : name) {
+    const bool ok = (c >= 'a' && c <= 'z') || (c >= 'A' && c <= 'Z') || (c >= '0' && c <= '9') || c == '_';
+    if (!ok) c = '_';
+  }
+  if (name.empty() || (name[0] >= '0' && name[0] <= '9')) name = "_" + name;
+  return name.substr(0, 64);
+}
+
+CExportResult WriteCExport(const ControllerFile& controller, const sim::RobotConfig& robot, const std::string& dir,
+                           const std::string& name) {
+  const std::string who = controller.path.empty() ? controller.rules_path : controller.path;
+  std::vector<std::string> unsupported;
+  if (!controller.pipeline.perception.identity()) {
+    unsupported.push_back("the perception stage (obstacle memory or custom sectors)");
+  }
+  if (controller.pipeline.guidance.mode != sim::GuidanceMode::kGoal) {
+    unsupported.push_back(std::string("guidance mode \"") + sim::ToString(controller.pipeline.guidance.mode) +
+                          "\" (path planning)");
+  }
+  if (!unsupported.empty()) {
+    std::string list;
+    for (const std::string& u : unsupported) list += (list.empty() ? "" : "; ") + u;
+    throw std::invalid_argument(who + ": C export: not supported: " + list +
+                                ". The C code holds the rule set and NavigationController (NaN memory, fusion, "
+                                "limits) with goal guidance only");
+  }
+  CExportResult result;
+  core::CSource source;
+  try {
+    bool schema = true;
+    try {
+      core::NavigationSchema::Resolve(controller.rules);
+    } catch (const std::invalid_argument&) {
+      schema = false;  // not a navigation rule set: the engine alone
+    }
+    source = schema ? core::ExportC(controller.rules, sim::NavigationOptionsFor(robot.robot, robot.sensor, controller.pipeline.perception), name,
+                                    controller.rules_path)
+                    : core::ExportC(controller.rules, name, controller.rules_path);
+    result.has_command = schema;
+  } catch (const std::invalid_argument& e) {
+    throw std::invalid_argument(who + ": " + e.what());
+  }
+  std::error_code ec;
+  std::filesystem::create_directories(dir, ec);
+  if (ec) throw std::runtime_error(dir + ": cannot create the directory: " + ec.message());
+  const std::string base = (std::filesystem::path(dir) / name).string();
+  WriteFileAtomic(base + ".h", source.header);
+  WriteFileAtomic(base + ".c", source.source);
+  result.files = {base + ".h", base + ".c"};
+  return result;
+}
+
+}  // namespace flctune::apps
