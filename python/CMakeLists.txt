@@ -7,6 +7,12 @@ set(FLCTUNE_PYTHON "AUTO" CACHE STRING "Python module: ON, OFF or AUTO (on when 
 if(FLCTUNE_PYTHON STREQUAL "OFF")
   return()
 endif()
+# A sanitized module cannot be loaded by an uninstrumented python3 (the
+# ASan runtime must come first): the sanitizer presets build without it.
+if(CMAKE_CXX_FLAGS MATCHES "-fsanitize")
+  message(STATUS "flctune: Python module off (sanitizer build)")
+  return()
+endif()
 
 # Debian's interpreter (where python3-numpy and python3-pytest live), ahead
 # of any python3 earlier on PATH (pyenv, conda) that lacks them.
@@ -43,10 +49,11 @@ target_link_libraries(flctune_python PRIVATE flctune::apps flctune_warnings)
 set(FLCTUNE_PYTHON_DIR ${CMAKE_BINARY_DIR}/python PARENT_SCOPE)
 set(FLCTUNE_PYTHON_EXECUTABLE ${Python_EXECUTABLE} PARENT_SCOPE)
 
-# cmake --install: <prefix>/lib/python3/dist-packages (Debian's layout), or
-# FLCTUNE_PYTHON_INSTALL_DIR.
+# cmake --install: <prefix>/lib/python3.X/dist-packages on Debian (what
+# python3 searches for the prefix /usr/local), site-packages elsewhere; or
+# FLCTUNE_PYTHON_INSTALL_DIR (relative to the prefix).
 execute_process(COMMAND ${Python_EXECUTABLE} -c
-                "import sysconfig; print(sysconfig.get_path('platlib', vars={'platbase': '', 'base': ''}).lstrip('/'))"
+                "import os, sys, sysconfig; print('lib/python%d.%d/%s' % (sys.version_info[0], sys.version_info[1], os.path.basename(sysconfig.get_path('platlib'))))"
                 OUTPUT_VARIABLE platlib OUTPUT_STRIP_TRAILING_WHITESPACE)
 set(FLCTUNE_PYTHON_INSTALL_DIR "${platlib}" CACHE STRING "Where cmake --install puts the Python module (relative to the prefix)")
 install(TARGETS flctune_python LIBRARY DESTINATION ${FLCTUNE_PYTHON_INSTALL_DIR} COMPONENT python)

@@ -62,7 +62,8 @@ def test_decode_gives_best_fll(flctune, cli_run, tmp_path):
     assert open(tmp_path / "best.fll").read() == open(cli_run / "best.fll").read()
 
 
-# Wall-clock values (log.csv's elapsed_s, summary.json's timings) differ between any two runs.
+# Wall-clock values (log.csv's elapsed_s, summary.json's timings, checkpoint.json's log rows and the
+# checksum over them) differ between any two runs.
 def without_clock(name, text):
     if name == "log.csv":
         return "\n".join(",".join(line.split(",")[:-1]) for line in text.splitlines())
@@ -73,7 +74,7 @@ def without_clock(name, text):
             if isinstance(node, dict):
                 # checkpoint.json's campaign.log rows are log.csv's: elapsed_s last.
                 return {k: ([row[:-1] for row in v] if k == "log" else strip(v)) for k, v in node.items()
-                        if not (k.endswith("_s") or "per_s" in k or k in ("throughput", "share_outside_rollouts"))}
+                        if not (k.endswith("_s") or "per_s" in k or k in ("throughput", "share_outside_rollouts", "checksum"))}
             if isinstance(node, list):
                 return [strip(v) for v in node]
             return node
@@ -89,7 +90,7 @@ def test_run_equals_cli_tune_byte_for_byte(flctune, cli_run, tmp_path):
     assert sorted(os.listdir(out)) == names
     for name in names:
         a, b = cli_run / name, out / name
-        if a.is_dir():
+        if a.is_dir() or name == ".lock":  # .lock holds the writer's pid (run-directory lock)
             continue
         ta, tb = a.read_bytes(), b.read_bytes()
         if name in ("log.csv", "summary.json", "checkpoint.json", "report.md"):
