@@ -61,15 +61,36 @@ def memberships(template, tuned, out, fmt):
         plt.close(fig)
 
 
+def draw_scene(ax, scene):
+    """Obstacles (grey, at their start position), start and goal of a scenario dict (Scenarios[i])."""
+    for o in scene["obstacles"]:
+        if o["shape"] == "circle":
+            ax.add_patch(plt.Circle(o["center"], o["radius_m"], color="0.6", lw=0))
+        elif o["shape"] == "box":
+            (cx, cy), (hw, hh), a = o["center"], o["half_size"], o["yaw_rad"]
+            corners = [(-hw, -hh), (hw, -hh), (hw, hh), (-hw, hh)]
+            pts = [(cx + x * np.cos(a) - y * np.sin(a), cy + x * np.sin(a) + y * np.cos(a)) for x, y in corners]
+            ax.add_patch(plt.Polygon(pts, color="0.6", lw=0))
+        else:
+            ax.plot([o["a"][0], o["b"][0]], [o["a"][1], o["b"][1]], color="0.4", lw=1)
+    ax.plot(*scene["start"][:2], "k^", ms=4)
+    ax.plot(*scene["goal"], "k*", ms=6)
+    (x0, y0), (x1, y1) = scene["min_corner"], scene["max_corner"]
+    ax.set_xlim(x0, x1)
+    ax.set_ylim(y0, y1)
+
+
 def trajectories(run, cli, count, out, fmt):
     with open(os.path.join(run, "campaign.toml"), "rb") as f:
         campaign = tomllib.load(f)
     test = campaign["scenarios"]["test"]
     template = campaign["template"]
+    scenarios = flctune.scenarios(test)
     fig, axes = plt.subplots(1, count, figsize=(2.4 * count, 2.4), squeeze=False)
     with tempfile.TemporaryDirectory() as tmp:
         for k in range(count):
             ax = axes[0][k]
+            draw_scene(ax, scenarios[k])
             for label, controller, style in (("hand-made", template, "--"), ("tuned", os.path.join(run, "best_controller.toml"), "-")):
                 if not os.path.exists(controller):
                     controller = os.path.join(run, "best.fll")

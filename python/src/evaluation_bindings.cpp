@@ -2,12 +2,55 @@
 #include <pybind11/stl.h>
 
 #include <memory>
+#include <string>
 
 #include "bindings.hpp"
 #include "controller.hpp"
 #include "flctune/apps/sim_setup.hpp"
 
 namespace flctune::python {
+namespace {
+
+py::tuple XY(const sim::Vec2& v) { return py::make_tuple(v.x_m, v.y_m); }
+
+// One scenario's geometry, for plots (metres, radians; obstacles at their start position).
+py::dict ScenarioDict(const sim::Scenario& s) {
+  py::dict d;
+  d["name"] = s.name;
+  d["start"] = py::make_tuple(s.start.x_m, s.start.y_m, s.start.yaw_rad);
+  d["goal"] = XY(s.goal);
+  d["min_corner"] = XY(s.min_corner);
+  d["max_corner"] = XY(s.max_corner);
+  d["timeout_s"] = s.timeout_s;
+  py::list obstacles;
+  for (const sim::Obstacle& o : s.obstacles) {
+    py::dict e;
+    e["moving"] = o.moving();
+    switch (o.shape) {
+      case sim::Obstacle::Shape::kBox:
+        e["shape"] = "box";
+        e["center"] = py::make_tuple(o.pose.x_m, o.pose.y_m);
+        e["yaw_rad"] = o.pose.yaw_rad;
+        e["half_size"] = py::make_tuple(o.half_width_m, o.half_height_m);
+        break;
+      case sim::Obstacle::Shape::kCircle:
+        e["shape"] = "circle";
+        e["center"] = py::make_tuple(o.pose.x_m, o.pose.y_m);
+        e["radius_m"] = o.radius_m;
+        break;
+      case sim::Obstacle::Shape::kSegment:
+        e["shape"] = "segment";
+        e["a"] = XY(o.a);
+        e["b"] = XY(o.b);
+        break;
+    }
+    obstacles.append(e);
+  }
+  d["obstacles"] = obstacles;
+  return d;
+}
+
+}  // namespace
 
 void BindEvaluation(py::module_& m) {
   py::class_<Scenarios>(m, "Scenarios", "A scenario set (flctune.scenarios).")
@@ -18,7 +61,18 @@ void BindEvaluation(py::module_& m) {
                                for (const sim::Scenario& sc : s.scenarios) names.push_back(sc.name);
                                return names;
                              })
-      .def("__len__", [](const Scenarios& s) { return s.scenarios.size(); });
+      .def("__len__", [](const Scenarios& s) { return s.scenarios.size(); })
+      .def(
+          "__getitem__",
+          [](const Scenarios& s, long long i) {
+            const long long n = static_cast<long long>(s.scenarios.size());
+            if (i < 0) i += n;
+            if (i < 0 || i >= n) throw py::index_error("scenario index out of range (the set has " + std::to_string(n) + ")");
+            return ScenarioDict(s.scenarios[static_cast<std::size_t>(i)]);
+          },
+          py::arg("index"),
+          "Scenario i as a dict: name, start (x, y, yaw), goal, min_corner, max_corner, timeout_s, obstacles\n"
+          "[{shape: box|circle|segment, center, yaw_rad, half_size | radius_m | a, b; moving}].");
 
   m.def(
       "scenarios",

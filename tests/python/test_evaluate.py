@@ -38,3 +38,10 @@ def test_evaluate_with_pipeline_equals_cli(flctune, tmp_path):
 def test_scenarios_object(flctune):
     s = flctune.scenarios(SET)
     assert len(s) == 20 and s.spec == SET and len(s.names) == 20
+    scene = s[3]
+    assert scene["name"] == s.names[3] and s[-1]["name"] == s.names[19]
+    assert len(scene["obstacles"]) >= 15 and {o["shape"] for o in scene["obstacles"]} <= {"box", "circle", "segment"}
+    (x0, y0), (x1, y1) = scene["min_corner"], scene["max_corner"]
+    assert x0 <= scene["goal"][0] <= x1 and y0 <= scene["start"][1] <= y1
+    with pytest.raises(IndexError):
+        s[20]
