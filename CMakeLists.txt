@@ -15,6 +15,7 @@ set(CMAKE_ARCHIVE_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/lib)
 option(FLCTUNE_TESTS "Build the GoogleTest suite" ON)
 option(FLCTUNE_BENCH "Build experiments/benchmarks (links fuzzylite and pagmo2 as references)" OFF)
 set(FLCTUNE_WITH_MPI "AUTO" CACHE STRING "Island model over MPI: ON, OFF or AUTO (on when Open MPI is found)")
+set(FLCTUNE_WITH_ROS "AUTO" CACHE STRING "ROS 1 nodes (ros/): ON, OFF or AUTO (on when roscpp and the messages are found)")
 
 # Every third-party library is a Debian package (scripts/install-deps).
 find_package(box2d 2.4 REQUIRED)
@@ -51,6 +52,8 @@ add_subdirectory(core)
 add_subdirectory(sim)
 add_subdirectory(optimizers)
 add_subdirectory(apps)
+add_subdirectory(ros)
+include(cmake/flctune_install.cmake)  # cmake --install: libraries, headers, CLI, flctuneConfig.cmake, flctune.pc
 
 if(FLCTUNE_TESTS)
   enable_testing()

@@ -31,3 +31,6 @@ flctune_tests(core flctune::core)
 flctune_tests(optimizers flctune::optimizers)
 flctune_tests(sim flctune::sim flctune::core)
 flctune_tests(apps flctune::apps)
+flctune_tests(ros flctune::ros_core flctune::apps)
+add_subdirectory(install)  # the consumer project against a staging install
+add_subdirectory(${PROJECT_SOURCE_DIR}/ros/test ros)  # the rostest closed loop (skipped without ROS)

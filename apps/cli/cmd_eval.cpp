@@ -13,6 +13,7 @@
 #include <nlohmann/json.hpp>
 
 #include "commands.hpp"
+#include "flctune/apps/episode_record.hpp"
 #include "output.hpp"
 #include "sim_cli.hpp"
 
@@ -25,8 +26,6 @@ struct EvalArgs {
   int threads = 0;
   ProgressArgs progress;
 };
-
-nlohmann::json Number(double v) { return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(nullptr); }
 
 void RunEval(const EvalArgs& a) {
   const SimSetup s = LoadSimSetup(a.sim);
@@ -53,37 +52,11 @@ void RunEval(const EvalArgs& a) {
   }
 
   if (!a.json.empty()) {
-    nlohmann::json j;
-    j["controller"] = a.sim.controller;
-    j["scenarios"] = a.sim.scenarios;
-    j["robot"] = s.config.name;
-    j["seed"] = a.sim.seed;
-    j["sensor_noise"] = !a.sim.no_noise;
-    j["aggregates"] = {{"episodes", g.episodes},
-                       {"success_rate", Number(g.success_rate)},
-                       {"collision_rate", Number(g.collision_rate)},
-                       {"timeout_rate", Number(g.timeout_rate)},
-                       {"mean_time", Number(g.mean_time_s)},
-                       {"mean_path_ratio", Number(g.mean_path_ratio)},
-                       {"mean_barn_score", Number(g.mean_barn_score)},
-                       {"mean_min_clearance_m", Number(g.mean_min_clearance_m)},
-                       {"mean_abs_dw_dt_radps2", Number(g.mean_abs_dw_dt_radps2)}};
-    nlohmann::json eps = nlohmann::json::array();
-    for (std::size_t i = 0; i < results.size(); ++i) {
-      const sim::EpisodeResult& r = results[i];
-      eps.push_back({{"index", i},
-                     {"name", s.scenarios[i].name},
-                     {"outcome", sim::ToString(r.outcome)},
-                     {"time_s", Number(r.time_s)},
-                     {"path_length_m", Number(r.path_length_m)},
-                     {"path_ratio", Number(r.path_ratio)},
-                     {"shortest_path_m", Number(s.scenarios[i].shortest_path_m)},
-                     {"min_clearance_m", Number(r.min_clearance_m)},
-                     {"mean_abs_dw_dt_radps2", Number(r.mean_abs_dw_dt_radps2)},
-                     {"barn_score", Number(r.barn_score)},
-                     {"final_goal_distance_m", Number(r.final_goal_distance_m)}});
-    }
-    j["episodes"] = eps;
+    apps::EpisodeRecordHeader h{a.sim.controller, a.sim.scenarios, s.config.name, a.sim.seed, !a.sim.no_noise};
+    std::vector<apps::RecordedEpisode> episodes;
+    episodes.reserve(results.size());
+    for (std::size_t i = 0; i < results.size(); ++i) episodes.push_back({i, &s.scenarios[i], results[i]});
+    const nlohmann::json j = apps::EpisodeRecordJson(h, episodes);
     WriteOutput(a.json, j.dump(2) + "\n");
   }
 }

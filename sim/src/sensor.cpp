@@ -105,9 +105,6 @@ SensorReading RangeSensor::Read(const RayScene& scene, const Pose2& base, Stream
   const float max_t = static_cast<float>(def_.max_range_m * 1.25 + 0.1);
   const bool camera = def_.kind == SensorDef::Kind::kDepthCamera;
 
-  SensorReading out;
-  out.subsector_m.fill(kNaN);
-  double obstacle = kNaN;
   const std::size_t n = rays_m_.size();
   double spare = 0.0;  // Box-Muller gives normals in pairs
   for (std::size_t i = 0; i < n; ++i) {
@@ -140,6 +137,25 @@ SensorReading RangeSensor::Read(const RayScene& scene, const Pose2& base, Stream
       if (!(r >= def_.min_range_m && r <= def_.max_range_m)) r = kNaN;
     }
     rays_m_[i] = r;
+  }
+  return Summarize();
+}
+
+SensorReading RangeSensor::Adopt(const std::vector<double>& rays_m) {
+  if (rays_m.size() != rays_m_.size()) {
+    throw std::invalid_argument("RangeSensor::Adopt: " + std::to_string(rays_m.size()) + " rays for a sensor of " +
+                                std::to_string(rays_m_.size()));
+  }
+  rays_m_ = rays_m;
+  return Summarize();
+}
+
+SensorReading RangeSensor::Summarize() const {
+  SensorReading out;
+  out.subsector_m.fill(kNaN);
+  double obstacle = kNaN;
+  for (std::size_t i = 0; i < rays_m_.size(); ++i) {
+    const double r = rays_m_[i];
     obstacle = MinValid(obstacle, r);
     const int k = subsector_of_[i];
     if (k >= 0) out.subsector_m[static_cast<std::size_t>(k)] = MinValid(out.subsector_m[static_cast<std::size_t>(k)], r);

@@ -77,11 +77,87 @@ struct EpisodeOptions {
 // "EpisodeOptions::world.physics_dt_s = ...; ..." or nullopt.
 std::optional<std::string> Validate(const EpisodeOptions& options, const SensorDef& sensor);
 
-// Runs one episode. Throws std::invalid_argument for an invalid robot,
+// Runs one episode (an EpisodeStepper to the end, below). Throws std::invalid_argument for an invalid robot,
 // sensor, options or scenario (before simulating anything); never throws
 // from the loop.
 EpisodeResult RunEpisode(const Scenario& scenario, const RobotDef& robot, const SensorDef& sensor,
                          Controller& controller, const EpisodeOptions& options);
+
+// One episode, one control step at a time: exactly the loop RunEpisode runs
+// (RunEpisode is this class), for drivers that put something between the
+// observation and the command, such as the ROS bridge (ros/, flctune_ros_sim)
+// that publishes the observation as messages and drives from cmd_vel.
+//
+//   EpisodeStepper episode(scenario, robot, sensor, options);
+//   controller.Begin(episode.info());
+//   while (!episode.done()) {
+//     const Observation& o = episode.Observe();
+//     episode.Apply(controller.Act(o));
+//   }
+//   const EpisodeResult r = episode.Result();
+//
+// Observe() reads the sensor at time_s() (the noise of control step k);
+// Apply() hands the command to the drive model, runs the physics steps of
+// one control period, ends the episode on the first event and appends the
+// trace row. Observe/Apply alternate; Observe is idempotent until Apply.
+class EpisodeStepper {
+ public:
+  // Throws std::invalid_argument for an invalid robot, sensor, options or
+  // scenario. Keeps references to all four: they must outlive the stepper.
+  EpisodeStepper(const Scenario& scenario, const RobotDef& robot, const SensorDef& sensor,
+                 const EpisodeOptions& options);
+  ~EpisodeStepper();
+  EpisodeStepper(const EpisodeStepper&) = delete;
+  EpisodeStepper& operator=(const EpisodeStepper&) = delete;
+
+  // What the controller's Begin() gets (the scenario, start and goal).
+  const EpisodeInfo& info() const { return info_; }
+  // True once the episode has ended (also before the first step: a start
+  // inside an obstacle or at the goal).
+  bool done() const { return done_; }
+  // The observation of the current control step; valid until Apply().
+  const Observation& Observe();
+  // The command for the last Observe(): one control period of physics.
+  void Apply(const Command& command);
+
+  double time_s() const;                   // simulated time since the start [s]
+  long long control_step() const { return k_; }
+  const Pose2& pose() const { return pose_; }  // the true pose
+  const RangeSensor& sensor() const { return range_sensor_; }
+  double control_period_s() const { return period_s_; }
+  // The outcome so far (final once done()).
+  EpisodeResult Result() const;
+
+ private:
+  bool GoalReached(const Pose2& p) const;
+  void AppendTrace(const Command& cmd) const;
+
+  const Scenario& scenario_;
+  const RobotDef& robot_;
+  const EpisodeOptions& options_;
+  World world_;
+  RobotId id_;
+  RangeSensor range_sensor_;
+  WheelOdometry odometry_;
+  int substeps_ = 1;
+  double h_ = 0.0, period_s_ = 0.0, tol2_ = 0.0;
+  float radius_ = 0.0f;
+  EpisodeInfo info_;
+  EpisodeResult res_;
+  Pose2 pose_;
+  double clearance_ = 0.0;
+  double sum_abs_dw_ = 0.0, prev_w_cmd_ = 0.0;
+  bool done_ = false;
+  bool observed_ = false;
+  long long k_ = 0;
+  Observation obs_;
+  Twist measured_;
+};
+
+// Copies a reading and the sensor's current rays (valid until its next
+// Read or Adopt) into the observation: the episode runner's and the ROS
+// node's observations are made the same way.
+void SetReading(const SensorReading& reading, const RangeSensor& sensor, Observation* observation);
 
 // The goal in the robot frame: distance and heading in (-pi, pi].
 void GoalInRobotFrame(const Pose2& pose, const Vec2& goal, double* distance_m, double* heading_rad);

@@ -87,7 +87,13 @@ class RangeSensor {
   // reading; otherwise num_rays normal draws are taken from it.
   SensorReading Read(const RayScene& scene, const Pose2& base, Stream* noise);
 
-  // The per-ray ranges of the last Read() (NaN when invalid), rightmost first.
+  // Takes num_rays ranges measured elsewhere (a ROS LaserScan resampled onto
+  // this sensor's rays: ros/include/flctune/ros/scan_mapping.hpp) as the
+  // current rays and summarises them with the code Read() uses. Throws
+  // std::invalid_argument when rays_m.size() != num_rays.
+  SensorReading Adopt(const std::vector<double>& rays_m);
+
+  // The per-ray ranges of the last Read() or Adopt() (NaN when invalid), rightmost first.
   const std::vector<double>& rays_m() const { return rays_m_; }
   // Ray angle relative to the heading [rad].
   double ray_angle_rad(int i) const { return angles_[static_cast<std::size_t>(i)]; }
@@ -99,6 +105,8 @@ class RangeSensor {
   std::vector<double> angles_, cos_, sin_;
   std::vector<int> subsector_of_;  // -1 when the ray is outside the sub-sector window
   std::vector<double> rays_m_;
+
+  SensorReading Summarize() const;  // sub-sectors, sectors, obstacle distance of rays_m_
 };
 
 // Sector of sub-sector i: 0 right, 1 centre, 2 left.

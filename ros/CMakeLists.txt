@@ -1,0 +1,51 @@
+# ros/: flctune on a ROS 1 robot (README "On a TurtleBot2").
+#   flctune_ros_core        the controller node's logic, no ROS (always built and tested)
+#   flctune_ros_controller  the node: scan + odom + goal -> cmd_vel (nodes/controller_node.cpp)
+#   flctune_ros_sim         the simulator bridge: one scenario over ROS (nodes/sim_node.cpp)
+# The nodes are built when FLCTUNE_WITH_ROS is ON, or AUTO and roscpp and the
+# message headers are found (Debian: scripts/install-deps installs them).
+# They land in BUILD/ros/flctune_ros/, a ROS package directory with the
+# launch files: ROS_PACKAGE_PATH=BUILD/ros roslaunch flctune_ros sim.launch
+add_library(flctune_ros_core STATIC src/scan_mapping.cpp src/controller_core.cpp)
+target_include_directories(flctune_ros_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+target_link_libraries(flctune_ros_core PUBLIC flctune::sim PRIVATE flctune_warnings)
+add_library(flctune::ros_core ALIAS flctune_ros_core)
+
+set(FLCTUNE_HAVE_ROS 0)
+if(NOT FLCTUNE_WITH_ROS STREQUAL "OFF")
+  find_package(PkgConfig)
+  if(PkgConfig_FOUND)
+    pkg_check_modules(ROSCPP QUIET IMPORTED_TARGET roscpp)
+  endif()
+  find_path(FLCTUNE_ROS_MSGS_DIR sensor_msgs/LaserScan.h)
+  find_path(FLCTUNE_ROS_NAV_MSGS_DIR nav_msgs/Odometry.h)
+  find_program(FLCTUNE_ROSTEST rostest)
+  if(ROSCPP_FOUND AND FLCTUNE_ROS_MSGS_DIR AND FLCTUNE_ROS_NAV_MSGS_DIR)
+    set(FLCTUNE_HAVE_ROS 1)
+  elseif(FLCTUNE_WITH_ROS STREQUAL "ON")
+    message(FATAL_ERROR "FLCTUNE_WITH_ROS=ON, but roscpp or the message headers are missing (scripts/install-deps)")
+  endif()
+endif()
+set(FLCTUNE_HAVE_ROS ${FLCTUNE_HAVE_ROS} PARENT_SCOPE)
+message(STATUS "flctune: ROS 1 nodes ${FLCTUNE_HAVE_ROS}")
+
+set(ros_package_dir ${CMAKE_BINARY_DIR}/ros/flctune_ros)
+if(FLCTUNE_HAVE_ROS)
+  foreach(node controller sim)
+    add_executable(flctune_ros_${node} nodes/${node}_node.cpp)
+    target_link_libraries(flctune_ros_${node} PRIVATE flctune::ros_core flctune::apps PkgConfig::ROSCPP flctune_warnings)
+    # roscpp's headers are not ours: no warnings from them.
+    target_include_directories(flctune_ros_${node} SYSTEM PRIVATE ${ROSCPP_INCLUDE_DIRS})
+    set_target_properties(flctune_ros_${node} PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${ros_package_dir}/lib)
+  endforeach()
+  configure_file(package.xml ${ros_package_dir}/package.xml COPYONLY)
+  file(GLOB launch_files CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/launch/*.launch)
+  foreach(f ${launch_files})
+    get_filename_component(name ${f} NAME)
+    configure_file(${f} ${ros_package_dir}/launch/${name} COPYONLY)
+  endforeach()
+  install(TARGETS flctune_ros_controller flctune_ros_sim RUNTIME DESTINATION lib/flctune_ros)
+  install(FILES package.xml DESTINATION share/flctune_ros)
+  install(FILES ${launch_files} DESTINATION share/flctune_ros/launch)
+endif()
+# The rostest is registered by tests/CMakeLists.txt (ros/test/CMakeLists.txt).
