@@ -52,6 +52,7 @@ add_subdirectory(core)
 add_subdirectory(sim)
 add_subdirectory(optimizers)
 add_subdirectory(apps)
+add_subdirectory(python)  # the Python module (python/CMakeLists.txt; optional)
 add_subdirectory(ros)
 include(cmake/flctune_install.cmake)  # cmake --install: libraries, headers, CLI, flctuneConfig.cmake, flctune.pc
 

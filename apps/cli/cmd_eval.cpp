@@ -13,7 +13,6 @@
 #include <nlohmann/json.hpp>
 
 #include "commands.hpp"
-#include "flctune/apps/episode_record.hpp"
 #include "output.hpp"
 #include "sim_cli.hpp"
 
@@ -52,11 +51,7 @@ void RunEval(const EvalArgs& a) {
   }
 
   if (!a.json.empty()) {
-    apps::EpisodeRecordHeader h{a.sim.controller, a.sim.scenarios, s.config.name, a.sim.seed, !a.sim.no_noise};
-    std::vector<apps::RecordedEpisode> episodes;
-    episodes.reserve(results.size());
-    for (std::size_t i = 0; i < results.size(); ++i) episodes.push_back({i, &s.scenarios[i], results[i]});
-    const nlohmann::json j = apps::EpisodeRecordJson(h, episodes);
+    const nlohmann::json j = apps::EvaluationJson(s, a.sim.controller, a.sim.scenarios, a.sim.seed, !a.sim.no_noise, results);
     WriteOutput(a.json, j.dump(2) + "\n");
   }
 }

@@ -30,8 +30,8 @@
 #include <string>
 
 #include "flctune/apps/controller_file.hpp"
+#include "flctune/apps/sim_setup.hpp"
 #include "flctune/ros/controller_core.hpp"
-#include "flctune/sim/robot_config.hpp"
 
 namespace {
 
@@ -157,8 +157,7 @@ int main(int argc, char** argv) {
     std::string controller_path, robot_path;
     if (!pnh.getParam("controller", controller_path)) throw std::invalid_argument("~controller is required");
     pnh.param<std::string>("robot", robot_path, "");
-    flctune::sim::RobotConfig robot;
-    if (!robot_path.empty()) robot = flctune::sim::LoadRobotConfig(robot_path);
+    const flctune::sim::RobotConfig robot = flctune::apps::LoadRobotOrDefault(robot_path);
     const flctune::apps::ControllerFile file = flctune::apps::LoadControllerFile(controller_path);
     if (file.pipeline.guidance.mode == flctune::sim::GuidanceMode::kMap) {
       throw std::invalid_argument(controller_path + ": guidance mode \"map\" needs the scenario's map, which the node "

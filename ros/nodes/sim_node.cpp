@@ -12,7 +12,8 @@
 // the previous command is kept), step one control period of physics.
 // Before an episode it waits until flctune/status acknowledges the goal.
 // At the end it writes the episode record `flctune eval --json` writes
-// (apps/episode_record.hpp) to ~result and exits 0.
+// (apps::EvaluationJson; "index" is the scenario's in the set) to ~result
+// and exits 0.
 // Parameters: ~scenarios (required: a set or shorthand), ~index (0), ~count
 // (1: episodes index .. index+count-1, one after the other), ~seed (1),
 // ~no_noise (false), ~robot (robot TOML; default TurtleBot2), ~result
@@ -35,11 +36,10 @@
 #include <string>
 #include <vector>
 
-#include "flctune/apps/episode_record.hpp"
+#include "flctune/apps/sim_setup.hpp"
 #include "flctune/base/atomic_file.hpp"
 #include "flctune/sim/episode.hpp"
 #include "flctune/sim/robot_config.hpp"
-#include "flctune/sim/scenario_set.hpp"
 
 namespace {
 
@@ -66,7 +66,7 @@ class SimBridge {
 
   // Runs one episode; false when the controller never came up.
   bool Run(const sim::Scenario& scenario, std::size_t index, sim::EpisodeResult* result) {
-    sim::EpisodeOptions eo;  // as `flctune eval` (apps/cli/sim_cli.cpp BatchOptionsFor)
+    sim::EpisodeOptions eo;  // as `flctune eval` (apps::BatchOptionsFor; the noise key is the index)
     eo.noise_seed = static_cast<std::uint64_t>(p_.seed);
     eo.noise_key = index;
     eo.sensor_noise = !p_.no_noise;
@@ -223,36 +223,37 @@ int main(int argc, char** argv) {
     pnh.param("controller_wait_s", p.controller_wait_s, p.controller_wait_s);
     if (!(p.realtime_factor >= 0.0)) throw std::invalid_argument("~realtime_factor must be >= 0");
     if (p.seed < 0) throw std::invalid_argument("~seed must be >= 0");
-    sim::RobotConfig robot;
-    if (!p.robot.empty()) robot = sim::LoadRobotConfig(p.robot);
-    sim::LoadOptions lo;
-    lo.robot_radius_m = robot.robot.radius_m;
-    const std::vector<sim::Scenario> scenarios = sim::LoadScenarioSet(p.scenarios, lo);
+    flctune::apps::SimSetup setup;  // the robot and the scenarios as `flctune eval` loads them
+    setup.config = flctune::apps::LoadRobotOrDefault(p.robot);
+    const sim::RobotConfig& robot = setup.config;
+    const std::vector<sim::Scenario> scenarios = flctune::apps::LoadScenariosFor(p.scenarios, robot);
     const long long n = static_cast<long long>(scenarios.size());
     if (p.count < 1 || p.index < 0 || p.index + p.count > n) {
       throw std::invalid_argument("~index " + std::to_string(p.index) + ", ~count " + std::to_string(p.count) +
                                   ": the set '" + p.scenarios + "' has " + std::to_string(n) + " scenarios");
     }
     SimBridge bridge(nh, p, robot);
-    std::vector<flctune::apps::RecordedEpisode> episodes;
+    std::vector<sim::EpisodeResult> results;
     const ros::WallTime start = ros::WallTime::now();
     double simulated_s = 0.0;
     for (int i = p.index; i < p.index + p.count; ++i) {
-      flctune::apps::RecordedEpisode e;
-      e.index = static_cast<std::size_t>(i);
-      e.scenario = &scenarios[e.index];
-      if (!bridge.Run(*e.scenario, e.index, &e.result)) {
+      const sim::Scenario& scenario = scenarios[static_cast<std::size_t>(i)];
+      setup.scenarios.push_back(scenario);
+      sim::EpisodeResult r;
+      if (!bridge.Run(scenario, static_cast<std::size_t>(i), &r)) {
         throw std::runtime_error("no controller answered within ~controller_wait_s = " + std::to_string(p.controller_wait_s) + " s");
       }
-      simulated_s += e.result.time_s;
-      ROS_INFO("episode %d (%s): %s at %.3f s", i, e.scenario->name.c_str(), sim::ToString(e.result.outcome), e.result.time_s);
-      episodes.push_back(e);
+      simulated_s += r.time_s;
+      ROS_INFO("episode %d (%s): %s at %.3f s", i, scenario.name.c_str(), sim::ToString(r.outcome), r.time_s);
+      results.push_back(r);
     }
     const double wall_s = (ros::WallTime::now() - start).toSec();
     std::string controller;
     ros::param::param<std::string>("flctune_ros_controller/controller", controller, "");
-    const flctune::apps::EpisodeRecordHeader h{controller, p.scenarios, robot.name, static_cast<std::uint64_t>(p.seed), !p.no_noise};
-    flctune::WriteFileAtomic(p.result, flctune::apps::EpisodeRecordJson(h, episodes).dump(2) + "\n");
+    nlohmann::json record = flctune::apps::EvaluationJson(setup, controller, p.scenarios, static_cast<std::uint64_t>(p.seed),
+                                                          !p.no_noise, results);
+    for (std::size_t k = 0; k < results.size(); ++k) record["episodes"][k]["index"] = static_cast<std::size_t>(p.index) + k;
+    flctune::WriteFileAtomic(p.result, record.dump(2) + "\n");
     std::printf("flctune_ros_sim: %d episodes, %.3f s simulated in %.3f s wall: %.1fx real time; %d missed commands\n",
                 p.count, simulated_s, wall_s, simulated_s / wall_s, bridge.missed_commands());
     std::fflush(stdout);
