@@ -119,7 +119,7 @@ class ControllerNode {
     if (out && status_.getNumSubscribers() == 0) return;  // the JSON costs more than the step
     nlohmann::json j;
     j["state"] = flctune::ros::ToString(out ? out->state : core_.state());
-    j["goal_stamp"] = core_.goal_stamp_s();
+    if (core_.has_goal()) j["goal_stamp"] = core_.goal_stamp_s();  // the acknowledgement flctune_ros_sim waits for
     if (out) {
       const flctune::sim::Command& c = out->command;
       j["reason"] = out->reason;
