@@ -36,6 +36,9 @@ flctune_tests(core flctune::core)
 flctune_tests(optimizers flctune::optimizers)
 flctune_tests(sim flctune::sim flctune::core)
 flctune_tests(apps flctune::apps)
+flctune_tests(ros flctune::ros_core flctune::apps)
+add_subdirectory(install)  # the consumer project against a staging install
+add_subdirectory(${PROJECT_SOURCE_DIR}/ros/test ros)  # the rostest closed loop (skipped without ROS)
 add_subdirectory(fuzz)
 
 # pytest (tests/python; Debian's python3-pytest) on the module of the build tree.
