@@ -102,6 +102,11 @@ void PrintResult(const TuneArgs& a, const apps::TuneResult& r) {
     throw stop;
   }
   std::printf("run directory: %s\n", r.run_dir.c_str());
+  if (!r.front_summary.empty()) {
+    std::printf("%d generations, %llu training evaluations, %.1f s\n%s", r.generations,
+                static_cast<unsigned long long>(r.evaluations), r.total_s, r.front_summary.c_str());
+    return;
+  }
   if (r.islands > 1) std::printf("%d islands, %llu migrants accepted (migrations.csv)\n", r.islands,
                                  static_cast<unsigned long long>(r.migrations));
   std::printf("%d generations, %llu training evaluations, %.1f s; validation cost: hand-made %.4f, tuned %.4f (generation %d)\n\n",

@@ -15,6 +15,7 @@
 #include <nlohmann/json.hpp>
 
 #include "flctune/apps/controller_file.hpp"
+#include "flctune/apps/front.hpp"
 #include "campaign_internal.hpp"
 #include "flctune/base/atomic_file.hpp"
 #include "flctune/core/formats.hpp"
@@ -503,6 +504,11 @@ TuneResult RunSingle(const CampaignConfig& c, const CampaignInputs& in, const Tu
     if (result.summary.termination == opt::Termination::kFailure) {
       throw std::runtime_error("optimizer failed: " + result.summary.message);
     }
+    // With reevaluate_start the end refinement's point is a candidate even
+    // when its training value did not beat the stored (luckier) best.
+    if (c.optimizer.nlopt.reevaluate_start && !result.summary.refined_x.empty()) {
+      validate(result.summary.refined_x, result.summary.refined_f, state.generation());
+    }
     // The end refinement's point (or the last incumbent) is a candidate too.
     if (state.started()) {
       const double v = validate(state.best_x(), state.best_f(), state.generation());
@@ -599,6 +605,9 @@ TuneResult RunCampaign(const CampaignConfig& config, const CampaignInputs& input
   if (options.parallelism != Parallelism::kSingle && options.comm == nullptr) {
     throw std::invalid_argument(std::string("TuneOptions: parallelism ") + ToString(options.parallelism) +
                                 " needs a communicator (comm)");
+  }
+  if (config.optimizer.method == opt::Method::kNsga2 && !config.fitness.objectives.empty()) {
+    return RunFrontCampaign(config, inputs, options);
   }
   if (options.parallelism == Parallelism::kIslands) return RunIslands(config, inputs, options);
   return RunSinglePopulation(config, inputs, options);

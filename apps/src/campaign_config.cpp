@@ -220,6 +220,18 @@ void ReadFitness(Reader& root, CampaignConfig& c, const std::string& file) {
             Num(c.fitness.cvar_alpha));
   }
   r.Bool("sensor_noise", c.fitness.sensor_noise);
+  std::vector<std::string> objectives;
+  if (r.Strings("objectives", objectives)) {
+    if (objectives.empty()) r.Fail("objectives", "must name at least one metric (" + EpisodeMetricNames() + ")");
+    for (const std::string& name : objectives) {
+      const auto metric = EpisodeMetricFromString(name);
+      if (!metric) r.Fail("objectives", "'" + name + "' is not an episode metric (" + EpisodeMetricNames() + ")");
+      for (EpisodeMetric m : c.fitness.objectives) {
+        if (m == *metric) r.Fail("objectives", "'" + name + "' is listed twice");
+      }
+      c.fitness.objectives.push_back(*metric);
+    }
+  }
   if (const toml::table* wt = r.Table("weights")) {
     Reader w(*wt, "fitness.weights", file);
     CostWeights& cw = c.fitness.weights;
@@ -246,15 +258,17 @@ void ReadFitness(Reader& root, CampaignConfig& c, const std::string& file) {
 void ReadOptimizer(Reader& root, CampaignConfig& c, const std::string& file) {
   opt::MemeticOptions& m = c.optimizer;
   // Campaign defaults that differ from the optimizers' own: a noisy fitness
-  // with common random numbers per generation wants elites re-evaluated.
+  // with common random numbers per generation wants elites re-evaluated;
+  // NSGA-II's population fits budgets of about a thousand rollouts.
   m.ga.reevaluate_elites = true;
+  m.nsga2.population_size = 24;
   const toml::table* t = root.Table("optimizer");
   if (!t) return;
   Reader r(*t, "optimizer", file);
   std::string method;
   if (r.String("method", method)) {
     auto parsed = opt::MethodFromString(method);
-    if (!parsed) r.Fail("method", "'" + method + "' is not a method (ga, pso, cmaes, ga+nlopt, pso+nlopt, cmaes+nlopt)");
+    if (!parsed) r.Fail("method", "'" + method + "' is not a method (ga, pso, cmaes, ga+nlopt, pso+nlopt, cmaes+nlopt, nsga2)");
     m.method = *parsed;
   }
   if (r.Int("refine_every", m.refine_every)) {
@@ -314,6 +328,17 @@ void ReadOptimizer(Reader& root, CampaignConfig& c, const std::string& file) {
     k.Finish();
     if (auto e = opt::Validate(m.cmaes)) throw ParseError(file, k.TableLine(), "optimizer.cmaes: " + *e);
   }
+  if (const toml::table* nt = r.Table("nsga2")) {
+    Reader k(*nt, "optimizer.nsga2", file);
+    k.Int("population_size", m.nsga2.population_size);
+    k.Double("crossover_rate", m.nsga2.crossover_rate);
+    k.Double("sbx_eta", m.nsga2.sbx_eta);
+    k.Double("sbx_variable_rate", m.nsga2.sbx_variable_rate);
+    k.Double("mutation_rate", m.nsga2.mutation_rate);
+    k.Double("mutation_eta", m.nsga2.mutation_eta);
+    k.Finish();
+    if (auto e = opt::Validate(m.nsga2)) throw ParseError(file, k.TableLine(), "optimizer.nsga2: " + *e);
+  }
   if (const toml::table* nt = r.Table("nlopt")) {
     Reader n(*nt, "optimizer.nlopt", file);
     std::string s;
@@ -327,6 +352,7 @@ void ReadOptimizer(Reader& root, CampaignConfig& c, const std::string& file) {
     n.Double("xtol_rel", m.nlopt.xtol_rel);
     n.Double("initial_step_fraction", m.nlopt.initial_step_fraction);
     n.Double("max_wall_time_s", m.nlopt.max_wall_time_s);
+    n.Bool("reevaluate_start", m.nlopt.reevaluate_start);
     n.Finish();
     if (auto e = opt::Validate(m.nlopt)) throw ParseError(file, n.TableLine(), "optimizer.nlopt: " + *e);
   }
@@ -537,10 +563,18 @@ CampaignConfig ParseCampaign(const std::string& text, const std::string& file, c
   }
   ReadFitness(r, c, file);
   ReadOptimizer(r, c, file);
+  c.optimizer.nsga2.objectives = std::max<int>(1, static_cast<int>(c.fitness.objectives.size()));
+  if (!c.fitness.objectives.empty() && c.optimizer.method != opt::Method::kNsga2) {
+    const toml::table* ft = r.Table("fitness");
+    throw ParseError(file, ft ? LineOf(*ft) : 0,
+                     "fitness.objectives: a multi-objective campaign needs optimizer.method = \"nsga2\" (it is \"" +
+                         opt::ToString(c.optimizer.method) + "\")");
+  }
   ReadBudget(r, c, file);
   c.optimizer.ga.seed = c.seed;
   c.optimizer.pso.seed = c.seed;
   c.optimizer.cmaes.seed = c.seed;
+  c.optimizer.nsga2.seed = c.seed;
   if (const toml::table* rt = r.Table("report")) {
     Reader rep(*rt, "report", file);
     if (rep.Int("trajectories", c.report_trajectories)) {
@@ -717,6 +751,11 @@ std::string WriteResolvedCampaign(const CampaignConfig& c, bool include_threads)
   const CostWeights& w = c.fitness.weights;
   o << "\n[fitness]\naggregate = " << Quote(ToString(c.fitness.aggregate)) << "\ncvar_alpha = " << F(c.fitness.cvar_alpha)
     << "\nsensor_noise = " << B(c.fitness.sensor_noise) << "\n";
+  if (!c.fitness.objectives.empty()) {  // written only when set: resolved files of older runs stay the same
+    o << "objectives = [";
+    for (std::size_t i = 0; i < c.fitness.objectives.size(); ++i) o << (i ? ", " : "") << Quote(ToString(c.fitness.objectives[i]));
+    o << "]\n";
+  }
   o << "\n[fitness.weights]\nfailure = " << F(w.failure) << "\nprogress = " << F(w.progress) << "\ncollision = " << F(w.collision)
     << "\ntime = " << F(w.time) << "\npath = " << F(w.path) << "\nsmoothness = " << F(w.smoothness)
     << "\nclearance = " << F(w.clearance) << "\nclearance_target_m = " << F(w.clearance_target_m)
@@ -738,10 +777,17 @@ std::string WriteResolvedCampaign(const CampaignConfig& c, bool include_threads)
     << "\nmax_restarts = " << m.cmaes.max_restarts << "\npopulation_growth = " << F(m.cmaes.population_growth)
     << "\ntol_fun = " << F(m.cmaes.tol_fun) << "\ntol_x = " << F(m.cmaes.tol_x)
     << "\nmax_condition = " << F(m.cmaes.max_condition) << "\n";
+  if (m.method == opt::Method::kNsga2) {  // likewise only for nsga2 runs
+    o << "\n[optimizer.nsga2]\npopulation_size = " << m.nsga2.population_size
+      << "\ncrossover_rate = " << F(m.nsga2.crossover_rate) << "\nsbx_eta = " << F(m.nsga2.sbx_eta)
+      << "\nsbx_variable_rate = " << F(m.nsga2.sbx_variable_rate) << "\nmutation_rate = " << F(m.nsga2.mutation_rate)
+      << "\nmutation_eta = " << F(m.nsga2.mutation_eta) << "\n";
+  }
   o << "\n[optimizer.nlopt]\nalgorithm = " << Quote(opt::ToString(m.nlopt.algorithm))
     << "\nmax_evaluations = " << m.nlopt.max_evaluations << "\nftol_rel = " << F(m.nlopt.ftol_rel)
     << "\nxtol_rel = " << F(m.nlopt.xtol_rel) << "\ninitial_step_fraction = " << F(m.nlopt.initial_step_fraction)
     << "\nmax_wall_time_s = " << F(m.nlopt.max_wall_time_s) << "\n";
+  if (m.nlopt.reevaluate_start) o << "reevaluate_start = true\n";  // only when set: older fingerprints unchanged
   const opt::StoppingOptions& s = m.stopping;
   o << "\n[budget]\ngenerations = " << s.max_generations << "\nevaluations = " << s.max_evaluations
     << "\nwall_time_s = " << F(s.max_wall_time_s) << "\nstagnation_generations = " << s.stagnation_generations

@@ -311,4 +311,38 @@ std::string TrajectorySvg(const sim::Scenario& sc, const std::vector<TrajectoryT
   return o.str() + "</svg>\n";
 }
 
+std::string FrontSvg(const std::vector<std::vector<double>>& members, const std::vector<double>& handmade,
+                     const std::string& x_label, const std::string& y_label) {
+  Frame f;
+  f.w = 700;
+  f.right = 160;  // the legend
+  double x0 = std::numeric_limits<double>::infinity(), x1 = -x0, y0 = x0, y1 = -x0;
+  auto extend = [&](const std::vector<double>& p) {
+    if (p.size() < 2 || !std::isfinite(p[0]) || !std::isfinite(p[1])) return;
+    x0 = std::min(x0, p[0]), x1 = std::max(x1, p[0]), y0 = std::min(y0, p[1]), y1 = std::max(y1, p[1]);
+  };
+  for (const auto& m : members) extend(m);
+  extend(handmade);
+  if (!std::isfinite(x0)) x0 = 0, x1 = 1, y0 = 0, y1 = 1;
+  const double dx = x1 > x0 ? x1 - x0 : 1.0, dy = y1 > y0 ? y1 - y0 : 1.0;
+  f.x0 = x0 - 0.08 * dx, f.x1 = x1 + 0.08 * dx, f.y0 = y0 - 0.08 * dy, f.y1 = y1 + 0.08 * dy;
+  std::ostringstream o;
+  o << Header(f.w, f.h) << Axes(f, "Front on the test set (hand-made marked)", x_label, y_label);
+  for (std::size_t k = 0; k < members.size(); ++k) {
+    const auto& m = members[k];
+    if (m.size() < 2 || !std::isfinite(m[0]) || !std::isfinite(m[1])) continue;
+    o << "<circle cx=\"" << N(f.X(m[0])) << "\" cy=\"" << N(f.Y(m[1])) << "\" r=\"4\" fill=\"" << kPalette[0]
+      << "\"/>\n<text x=\"" << N(f.X(m[0]) + 6) << "\" y=\"" << N(f.Y(m[1]) - 4) << "\" font-size=\"10\">" << k
+      << "</text>\n";
+  }
+  if (handmade.size() >= 2 && std::isfinite(handmade[0]) && std::isfinite(handmade[1])) {
+    const double hx = f.X(handmade[0]), hy = f.Y(handmade[1]);
+    o << "<path d=\"M" << N(hx - 6) << " " << N(hy - 6) << " L" << N(hx + 6) << " " << N(hy + 6) << " M" << N(hx - 6)
+      << " " << N(hy + 6) << " L" << N(hx + 6) << " " << N(hy - 6) << "\" stroke=\"" << kPalette[1]
+      << "\" stroke-width=\"2.5\"/>\n";
+  }
+  o << Legend(f, {{"front member k", "stroke=\"#1f77b4\""}, {"hand-made", "stroke=\"#d62728\""}});
+  return o.str() + "</svg>\n";
+}
+
 }  // namespace flctune::apps

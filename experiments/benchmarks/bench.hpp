@@ -16,5 +16,6 @@ int RunOptimizers(const Args& args);
 
 int RunRollout(const Args& args);
 int RunTuning(const Args& args);
+int RunMultiobjective(const Args& args);
 
 }  // namespace flctune::bench

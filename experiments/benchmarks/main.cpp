@@ -2,6 +2,7 @@
 //   (no suite)  fuzzy: the paper's TSK engines and a Mamdani engine vs fuzzylite
 //   optimizers  GA/PSO/CMA-ES vs pagmo2 at equal budgets, optimizer overhead
 //   tuning      every method on the quick campaign's objective vs pagmo2 (validation-best, test success)
+//   multiobjective  NSGA-II vs pagmo2 nsga2 by hypervolume on ZDT1-3, DTLZ2
 //   rollout     simulator real-time factor and thread scaling
 #include <iostream>
 #include <map>
@@ -23,6 +24,7 @@ int main(int argc, char** argv) {
       {"rollout", &flctune::bench::RunRollout},
       {"optimizers", &flctune::bench::RunOptimizers},
       {"tuning", &flctune::bench::RunTuning},
+      {"multiobjective", &flctune::bench::RunMultiobjective},
   };
   const auto it = suites.find(suite);
   if (it == suites.end()) {

@@ -9,7 +9,7 @@ namespace {
 Summary RefineAndInject(Problem& problem, PopulationState& state, const NloptOptions& options) {
   if (!state.started()) throw std::logic_error("RefineIncumbent before generation 0 was told");
   const Summary r = Refine(problem, state.best_x(), options, static_cast<std::uint64_t>(state.generation()),
-                           state.best_f());
+                           options.reevaluate_start ? std::nullopt : std::optional<double>(state.best_f()));
   if (r.IsSolutionUsable()) {
     state.Inject(r.best_x, r.best_f, r.evaluations);
   } else if (r.evaluations > 0) {
@@ -71,6 +71,10 @@ Summary Memetic(Problem& problem, State& state, const MemeticOptions& options, c
   summary.nonfinite_evaluations = state.nonfinite_evaluations();
   summary.history = state.history();
   summary.total_time_s += r.total_time_s;
+  if (r.IsSolutionUsable()) {
+    summary.refined_x = r.best_x;
+    summary.refined_f = r.best_f;
+  }
   summary.message += "; end refinement " + r.method + ": " + ToString(r.termination) + " (" + r.message + "), " +
                      std::to_string(r.evaluations) + " evaluations";
   return summary;

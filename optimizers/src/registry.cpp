@@ -8,6 +8,7 @@
 
 #include "flctune/optimizers/cmaes.hpp"
 #include "flctune/optimizers/ga.hpp"
+#include "flctune/optimizers/nsga2.hpp"
 #include "flctune/optimizers/pso.hpp"
 
 namespace flctune::opt {
@@ -37,6 +38,13 @@ const std::vector<AlgorithmEntry>& Algorithms() {
        [](const nlohmann::json& j) { return PopulationState(CmaesState::FromJson(j)); },
        [](const MemeticOptions& o, std::size_t n) { return CmaesPopulationSize(o.cmaes, n); },
        [](MemeticOptions& o, const std::function<std::uint64_t(std::uint64_t)>& f) { o.cmaes.seed = f(o.cmaes.seed); }},
+      {"nsga2", "Nsga2State", Nsga2State::kFormat, [](const MemeticOptions& o) { return Validate(o.nsga2); },
+       [](const MemeticOptions& o, const Bounds& b, const Batch& initial) {
+         return PopulationState(Nsga2State::Start(b, o.nsga2, initial));
+       },
+       [](const nlohmann::json& j) { return PopulationState(Nsga2State::FromJson(j)); },
+       [](const MemeticOptions& o, std::size_t) { return o.nsga2.population_size; },
+       [](MemeticOptions& o, const std::function<std::uint64_t(std::uint64_t)>& f) { o.nsga2.seed = f(o.nsga2.seed); }},
   };
   return entries;
 }

@@ -31,7 +31,7 @@ std::optional<std::string> Validate(const StoppingOptions& s) {
 namespace {
 constexpr const char* kTerminationNames[] = {"converged",  "max_generations", "max_evaluations", "max_wall_time",
                                              "stagnation", "user_stop",       "local_converged", "failure"};
-constexpr const char* kMethodNames[] = {"ga", "pso", "ga+nlopt", "pso+nlopt", "cmaes", "cmaes+nlopt"};
+constexpr const char* kMethodNames[] = {"ga", "pso", "ga+nlopt", "pso+nlopt", "cmaes", "cmaes+nlopt", "nsga2"};
 constexpr int kMethods = static_cast<int>(sizeof kMethodNames / sizeof kMethodNames[0]);
 }  // namespace
 

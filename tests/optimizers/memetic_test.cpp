@@ -139,5 +139,43 @@ TEST(Method, StringsOfTheCampaignToml) {
   EXPECT_FALSE(MethodFromString("cma-es"));
 }
 
+// Population values 1 lower than refinement values: the stored incumbent
+// value is "lucky" the way a noisy training best is. Starting from it, no
+// refined point is kept; re-measured (reevaluate_start), the refinement
+// moves and reports a truly better point as refined_x.
+struct LuckyPopulation {
+  Bounds box{std::vector<double>(4, -1.0), std::vector<double>(4, 1.0)};
+  Bounds bounds() const { return box; }
+  static double Sphere(const Genome& x) {
+    double f = 0.0;
+    for (double v : x) f += (v - 0.3) * (v - 0.3);
+    return f;
+  }
+  std::vector<double> fitness(const Batch& batch, const BatchContext& context) const {
+    std::vector<double> f;
+    for (const Genome& x : batch) f.push_back(Sphere(x) - (context.kind == BatchKind::kPopulation ? 1.0 : 0.0));
+    return f;
+  }
+};
+
+TEST(Memetic, ReevaluatedStartLetsTheEndRefinementHelpUnderLuckyValues) {
+  MemeticOptions o;
+  o.method = Method::kCmaesNlopt;
+  o.stopping = testing::Budget(200);
+  o.nlopt.max_evaluations = 60;
+  Problem stale_problem(LuckyPopulation{});
+  const Summary stale = Optimize(stale_problem, o);
+  ASSERT_FALSE(stale.refined_x.empty());
+  EXPECT_EQ(stale.refined_x, stale.best_x) << "no refined point beats the lucky stored value";
+  o.nlopt.reevaluate_start = true;
+  Problem fresh_problem(LuckyPopulation{});
+  const Summary fresh = Optimize(fresh_problem, o);
+  ASSERT_FALSE(fresh.refined_x.empty());
+  EXPECT_EQ(fresh.best_x, stale.best_x) << "the global stage is the same; the stored best stays";
+  EXPECT_LT(LuckyPopulation::Sphere(fresh.refined_x), LuckyPopulation::Sphere(stale.best_x));
+  EXPECT_EQ(fresh.refined_f, LuckyPopulation::Sphere(fresh.refined_x));
+  EXPECT_EQ(fresh.evaluations, stale.evaluations) << "the start's re-measurement is inside the refinement budget";
+}
+
 }  // namespace
 }  // namespace flctune::opt

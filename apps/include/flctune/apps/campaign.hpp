@@ -137,6 +137,8 @@ struct TuneResult {
   bool writer = true;
   int islands = 1;                    // islands of the run (kIslands), else 1
   std::uint64_t migrations = 0;       // genomes that migrated and were accepted, all islands (kIslands)
+  // Multi-objective runs (front.hpp): what to print instead of the comparison; empty otherwise.
+  std::string front_summary;
 };
 
 // Thrown on EVERY rank of an MPI run when one rank cannot start it (its run

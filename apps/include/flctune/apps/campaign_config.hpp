@@ -18,9 +18,11 @@
 //   [robot]       RobotDef fields (radius_m, max_v_mps, ...)
 //   [sensor]      preset = "near" | "far" | "lidar", then SensorDef fields
 //   [odometry]    drift, wheel_scale_sigma, wheel_speed_sigma (sim/odometry.hpp)
-//   [fitness]     aggregate = "mean" | "cvar", cvar_alpha, sensor_noise, [fitness.weights]
-//   [optimizer]   method = "ga" | "pso" | "cmaes" | "ga+nlopt" | "pso+nlopt" | "cmaes+nlopt", refine_every,
-//                 refine_at_end, seed_with_template, [optimizer.ga], [optimizer.pso], [optimizer.cmaes], [optimizer.nlopt]
+//   [fitness]     aggregate = "mean" | "cvar", cvar_alpha, sensor_noise, [fitness.weights],
+//                 objectives = ["failure_rate", "mean_time_s", ...] (method "nsga2" only)
+//   [optimizer]   method = "ga" | "pso" | "cmaes" | "ga+nlopt" | "pso+nlopt" | "cmaes+nlopt" | "nsga2", refine_every,
+//                 refine_at_end, seed_with_template, [optimizer.ga], [optimizer.pso], [optimizer.cmaes],
+//                 [optimizer.nsga2], [optimizer.nlopt]
 //   [budget]      generations, evaluations, wall_time_s, stagnation_generations, stagnation_tolerance
 //   [report]      trajectories = 3
 //   [islands]     migration_interval, migrants, topology = "ring" | "fully_connected"
@@ -48,6 +50,7 @@
 #include <vector>
 
 #include "flctune/apps/controller_codec.hpp"
+#include "flctune/apps/episode_metrics.hpp"
 #include "flctune/core/codec.hpp"
 #include "flctune/core/engine.hpp"
 #include "flctune/optimizers/islands.hpp"
@@ -101,6 +104,10 @@ struct FitnessOptions {
   CostAggregate aggregate = CostAggregate::kMean;
   double cvar_alpha = 0.25;  // (0, 1]; used by kCvar
   bool sensor_noise = true;  // depth noise on (sensor.hpp); draws are common random numbers
+  // Multi-objective runs (optimizer.method = "nsga2"): the episode metrics
+  // NSGA-II optimises on the training set (episode_metrics.hpp, front.hpp);
+  // empty = the scalar cost above. Default empty.
+  std::vector<EpisodeMetric> objectives;
 };
 
 // A scenario set and where in the campaign file it was named.

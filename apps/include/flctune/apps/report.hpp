@@ -58,4 +58,9 @@ struct TrajectoryTrace {
 };
 std::string TrajectorySvg(const sim::Scenario& scenario, const std::vector<TrajectoryTrace>& traces);
 
+// The front of a multi-objective run (front.hpp): members (x = first, y =
+// second value of each) as labelled dots, the hand-made controller as a red cross.
+std::string FrontSvg(const std::vector<std::vector<double>>& members, const std::vector<double>& handmade,
+                     const std::string& x_label, const std::string& y_label);
+
 }  // namespace flctune::apps

@@ -25,6 +25,7 @@
 #include "flctune/optimizers/cmaes.hpp"
 #include "flctune/optimizers/ga.hpp"
 #include "flctune/optimizers/nlopt_refine.hpp"
+#include "flctune/optimizers/nsga2.hpp"
 #include "flctune/optimizers/problem.hpp"
 #include "flctune/optimizers/pso.hpp"
 #include "flctune/optimizers/state.hpp"
@@ -37,6 +38,7 @@ struct MemeticOptions {
   GaOptions ga;                 // used by kGa, kGaNlopt
   PsoOptions pso;               // used by kPso, kPsoNlopt
   CmaesOptions cmaes;           // used by kCmaes, kCmaesNlopt
+  Nsga2Options nsga2;           // used by kNsga2
   NloptOptions nlopt;           // used by the +nlopt methods
   // Refine the incumbent after every K-th generation; 0 = only at the end. >= 0; default 0.
   int refine_every = 0;

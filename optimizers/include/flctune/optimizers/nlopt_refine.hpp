@@ -48,6 +48,15 @@ struct NloptOptions {
   double initial_step_fraction = 0.05;
   // Wall time of one refinement in seconds; 0 = unlimited. >= 0; default 0.
   double max_wall_time_s = 0.0;
+  // Memetic refinements (memetic.hpp): measure the start point again under
+  // the refinement's own batch context (one evaluation more) instead of
+  // starting from the incumbent's stored fitness. On a noisy objective the
+  // stored value was drawn under another noise and selected as the luckiest
+  // of many, so no refined point beats it; re-measured, the refinement
+  // compares like with like, and the end refinement's point is reported as
+  // Summary::refined_x for the caller to validate (the campaign does).
+  // Default false (a deterministic objective gains nothing from it).
+  bool reevaluate_start = false;
 };
 std::optional<std::string> Validate(const NloptOptions& options);
 Specs NloptSpecs();  // deterministic, sequential (parallel_evaluation = false)

@@ -3,7 +3,7 @@
 // the island model and the campaign layer are written once for every
 // algorithm.
 //
-// A state type T (GaState, PsoState, CmaesState) qualifies when it has:
+// A state type T (GaState, PsoState, CmaesState, Nsga2State) qualifies when it has:
 //   const Batch& Ask();                                    idempotent until Tell
 //   const std::vector<std::uint64_t>& AskSlots() const;    BatchContext::index of the batch
 //   GenerationRecord Tell(const std::vector<double>& f, double elapsed_s);

@@ -100,6 +100,11 @@ struct Summary {
   int generations = 0;                // last completed generation
   std::vector<GenerationRecord> history;
   double total_time_s = 0.0;
+  // The end refinement's best point and its value under the refinement's
+  // noise (+nlopt methods; empty when there was none): may differ from
+  // best_x when it did not beat the stored best (NloptOptions::reevaluate_start).
+  std::vector<double> refined_x;
+  double refined_f = std::numeric_limits<double>::infinity();
 
   // True when best_x holds an evaluated point with finite fitness.
   bool IsSolutionUsable() const;
@@ -117,9 +122,10 @@ struct Specs {
   bool parallel_evaluation = true;   // evaluates batches larger than one
 };
 
-// "ga", "pso", "ga+nlopt", "pso+nlopt", "cmaes", "cmaes+nlopt" (the campaign
-// TOML's optimizer.method).
-enum class Method { kGa, kPso, kGaNlopt, kPsoNlopt, kCmaes, kCmaesNlopt };
+// "ga", "pso", "ga+nlopt", "pso+nlopt", "cmaes", "cmaes+nlopt", "nsga2" (the
+// campaign TOML's optimizer.method; "nsga2" is multi-objective in a campaign
+// with [fitness] objectives, nsga2.hpp).
+enum class Method { kGa, kPso, kGaNlopt, kPsoNlopt, kCmaes, kCmaesNlopt, kNsga2 };
 std::string ToString(Method m);
 std::optional<Method> MethodFromString(const std::string& s);
 // The global algorithm of a method: ToString(m) without "+nlopt" ("ga" for kGaNlopt).
