@@ -10,6 +10,7 @@
 #include "campaign_internal.hpp"
 #include "flctune/apps/controller_file.hpp"
 #include "flctune/apps/report.hpp"
+#include "flctune/apps/run_directory.hpp"
 #include "flctune/core/error.hpp"
 #include "flctune/core/formats.hpp"
 #include "flctune/core/numbers.hpp"
@@ -251,7 +252,8 @@ TuneResult RunFrontCampaign(const CampaignConfig& c, const CampaignInputs& in, c
   }
   const auto t0 = std::chrono::steady_clock::now();
   nlohmann::json checkpoint;
-  const fs::path dir = PrepareRunDirectory(c, options, &checkpoint);
+  RunDirectoryLock lock;  // held until the run returns
+  const fs::path dir = PrepareRunDirectory(c, options, &checkpoint, lock);
   if (!checkpoint.is_null() && checkpoint.value("kind", "") != "front") {
     throw std::runtime_error((dir / "checkpoint.json").string() + ": not a multi-objective run's checkpoint");
   }
