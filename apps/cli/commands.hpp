@@ -23,5 +23,6 @@ void AddInferCommand(CLI::App& app);
 void AddExportCommand(CLI::App& app);
 void AddTuneCommand(CLI::App& app);
 void AddCompareCommand(CLI::App& app);
+void AddStudyCommand(CLI::App& app);
 
 }  // namespace flctune::cli

@@ -18,6 +18,7 @@ int main(int argc, char** argv) {
   // tune and compare controllers, run them on scenarios, handle rule sets.
   flctune::cli::AddTuneCommand(app);
   flctune::cli::AddCompareCommand(app);
+  flctune::cli::AddStudyCommand(app);
   flctune::cli::AddEvalCommand(app);
   flctune::cli::AddRenderCommand(app);
   flctune::cli::AddTraceCommand(app);

@@ -101,6 +101,13 @@ Comparison Analyse(std::vector<ControllerRow> rows, const std::vector<sim::Scena
     t.success = McNemar(sa, sb);
     t.median_cost_difference = MedianDifference(a.costs, b.costs);
     t.cliffs_delta = CliffsDelta(a.costs, b.costs);
+    const long n = static_cast<long>(a.results.size());
+    const double d = n ? static_cast<double>(t.success.only_second - t.success.only_first) / static_cast<double>(n) : 0.0;
+    if (d != 0.0 && std::fabs(d) < 1.0) {
+      const double pd = static_cast<double>(t.success.only_first + t.success.only_second) / static_cast<double>(n);
+      t.episodes_needed = McNemarSampleSize(pd, d, o.alpha, 0.8);
+      t.power_at_observed = McNemarPower(n, pd, d, o.alpha);
+    }
     c.tests.push_back(t);
   }
   // Holm over every test of the comparison: (cost, success) of each pair.
@@ -204,6 +211,15 @@ std::string ComparisonMarkdown(const Comparison& c) {
         << CliffsDeltaMagnitude(t.cliffs_delta) << ") | " << P(t.success.p_value) << " | " << P(t.success_p_adjusted)
         << " | " << t.success.only_first << " / " << t.success.only_second << " | " << t.verdict << " |\n";
     }
+    for (const PairedTest& t : c.tests) {
+      if (t.episodes_needed <= static_cast<long>(c.scenario_count)) continue;
+      const double d = static_cast<double>(t.success.only_second - t.success.only_first) / static_cast<double>(c.scenario_count);
+      o << "\nWarning: " << t.second << " vs " << t.first << ": " << c.scenario_count
+        << " episodes are too few for the success difference observed (" << Fmt("%+.1f", 100.0 * d)
+        << " points): McNemar at alpha = " << Fmt("%g", c.alpha) << " needs about " << t.episodes_needed
+        << " for 80% power at this discordance (power here " << Fmt("%.2f", t.power_at_observed)
+        << "); a larger --scenarios set would tell it from noise.\n";
+    }
   }
   return o.str();
 }
@@ -254,6 +270,8 @@ nlohmann::json ComparisonJson(const Comparison& c) {
                      {"median_cost_difference", J(t.median_cost_difference)},
                      {"cliffs_delta", J(t.cliffs_delta)},
                      {"second_better", t.second_better},
+                     {"episodes_needed", t.episodes_needed},
+                     {"power_at_observed", t.power_at_observed},
                      {"verdict", t.verdict}});
   }
   j["tests"] = tests;

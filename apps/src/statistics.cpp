@@ -323,4 +323,43 @@ std::vector<double> HolmAdjust(const std::vector<double>& p_values) {
   return adjusted;
 }
 
+namespace {
+void CheckMcNemarPlan(double pd, double d, double alpha) {
+  if (!(d != 0.0 && std::fabs(d) < 1.0)) throw std::invalid_argument("McNemar plan: difference must be in (-1, 1) and not 0");
+  if (!(pd >= 0.0 && pd <= 1.0)) throw std::invalid_argument("McNemar plan: discordance must be in [0, 1]");
+  if (!(alpha > 0.0 && alpha < 1.0)) throw std::invalid_argument("McNemar plan: alpha must be in (0, 1)");
+}
+}  // namespace
+
+long McNemarSampleSize(double discordance, double difference, double alpha, double power) {
+  CheckMcNemarPlan(discordance, difference, alpha);
+  if (!(power > 0.0 && power < 1.0)) throw std::invalid_argument("McNemar plan: power must be in (0, 1)");
+  const double d = std::fabs(difference);
+  const double pd = std::max(discordance, d);
+  const double za = NormalQuantile(1.0 - alpha / 2.0), zb = NormalQuantile(power);
+  const double root = za * std::sqrt(pd) + zb * std::sqrt(std::max(0.0, pd - d * d));
+  return static_cast<long>(std::ceil(root * root / (d * d) - 1e-9));
+}
+
+double McNemarPower(long pairs, double discordance, double difference, double alpha) {
+  CheckMcNemarPlan(discordance, difference, alpha);
+  if (pairs < 1) throw std::invalid_argument("McNemar plan: pairs must be >= 1");
+  const double d = std::fabs(difference);
+  const double pd = std::max(discordance, d);
+  const double za = NormalQuantile(1.0 - alpha / 2.0);
+  const double spread = std::sqrt(std::max(pd - d * d, 1e-300));
+  return NormalCdf((d * std::sqrt(static_cast<double>(pairs)) - za * std::sqrt(pd)) / spread);
+}
+
+double McNemarDetectableDifference(long pairs, double discordance, double alpha, double power) {
+  if (!(power > 0.0 && power < 1.0)) throw std::invalid_argument("McNemar plan: power must be in (0, 1)");
+  double lo = 1e-9, hi = 1.0 - 1e-9;
+  if (McNemarPower(pairs, discordance, hi, alpha) < power) return 1.0;
+  while (hi - lo > 1e-6) {
+    const double mid = 0.5 * (lo + hi);
+    (McNemarPower(pairs, discordance, mid, alpha) >= power ? hi : lo) = mid;
+  }
+  return hi;
+}
+
 }  // namespace flctune::apps

@@ -90,3 +90,23 @@ TEST(Analyse, SizeMismatchThrows) {
   std::vector<sim::Scenario> sc(3);
   EXPECT_THROW(apps::Analyse({Row("a", 1, 2, 1, 2)}, sc, "s", {}), std::invalid_argument);
 }
+
+TEST(Analyse, WarnsWhenTheSetIsTooSmallForTheDifferenceItReports) {
+  // 60 episodes, 48 vs 50 successes (2 discordant pairs, d = +3.3 points):
+  // McNemar needs (2.576 sqrt(1/30) + 0.842 sqrt(1/30 - 1/900))^2 * 900 = 347.5 -> 348 pairs.
+  std::vector<sim::Scenario> sc(60);
+  apps::CompareOptions o;
+  o.bootstrap_resamples = 100;
+  const auto small = apps::Analyse({Row("hand", 48, 60, 1.0, 12.0), Row("tuned", 50, 60, 1.0, 12.0)}, sc, "s", o);
+  EXPECT_EQ(small.tests[0].episodes_needed, 348);
+  EXPECT_LT(small.tests[0].power_at_observed, 0.2);
+  const std::string md = apps::ComparisonMarkdown(small);
+  EXPECT_NE(md.find("Warning: tuned vs hand: 60 episodes are too few for the success difference observed (+3.3 points)"),
+            std::string::npos)
+      << md;
+  EXPECT_EQ(apps::ComparisonJson(small)["tests"][0]["episodes_needed"], 348);
+  // A difference this set can detect: no warning.
+  const auto large = apps::Analyse({Row("hand", 20, 60, 1.0, 12.0), Row("tuned", 50, 60, 1.0, 12.0)}, sc, "s", o);
+  EXPECT_LE(large.tests[0].episodes_needed, 60);
+  EXPECT_EQ(apps::ComparisonMarkdown(large).find("Warning"), std::string::npos);
+}

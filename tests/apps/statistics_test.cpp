@@ -368,3 +368,50 @@ TEST(Holm, AdjustsByRankAndStaysMonotone) {
 
 }  // namespace
 }  // namespace flctune::apps
+
+namespace flctune::apps {
+namespace {
+
+TEST(McNemarPlan, SampleSizeMatchesConnorsFormulaByHand) {
+  // (1.959964 sqrt(0.1) + 0.841621 sqrt(0.0975))^2 / 0.0025 = 311.587 -> 312.
+  EXPECT_EQ(McNemarSampleSize(0.1, 0.05, 0.05, 0.8), 312);
+  // alpha 0.01, pd 0.08, d 0.03: 1035.25 -> 1036.
+  EXPECT_EQ(McNemarSampleSize(0.08, -0.03, 0.01, 0.8), 1036);
+  // The power at that size reaches the target, one pair less does not.
+  EXPECT_GE(McNemarPower(312, 0.1, 0.05, 0.05), 0.8);
+  EXPECT_LT(McNemarPower(311, 0.1, 0.05, 0.05), 0.8);
+  EXPECT_NEAR(McNemarPower(1000, 0.08, 0.03, 0.01), 0.78309, 1e-4);
+  // A discordance below |d| is impossible: raised to |d|.
+  EXPECT_EQ(McNemarSampleSize(0.0, 0.03, 0.05, 0.8), McNemarSampleSize(0.03, 0.03, 0.05, 0.8));
+  // The detectable difference inverts the power.
+  const double d = McNemarDetectableDifference(312, 0.1, 0.05, 0.8);
+  EXPECT_NEAR(McNemarPower(312, 0.1, d, 0.05), 0.8, 1e-4);
+  EXPECT_NEAR(d, 0.05, 2e-4);
+  EXPECT_THROW(McNemarSampleSize(0.1, 0.0, 0.05, 0.8), std::invalid_argument);
+  EXPECT_THROW(McNemarSampleSize(0.1, 0.05, 0.0, 0.8), std::invalid_argument);
+  EXPECT_THROW(McNemarPower(0, 0.1, 0.05, 0.05), std::invalid_argument);
+}
+
+TEST(McNemarPlan, PlannedSizeGivesThePlannedPowerInSimulation) {
+  // Pairs with P(only B) = 0.075, P(only A) = 0.025 (pd = 0.1, d = 0.05):
+  // at the planned n = 312 our McNemar test at alpha 0.05 rejects in about
+  // 80% of 2000 simulated test sets (the normal approximation is close, not
+  // exact: within 0.04).
+  const long n = McNemarSampleSize(0.1, 0.05, 0.05, 0.8);
+  int rejected = 0;
+  const int trials = 2000;
+  for (int t = 0; t < trials; ++t) {
+    Stream s(StreamKey{99, Purpose::kBootstrap, static_cast<std::uint64_t>(t), 0, 0});
+    long only_a = 0, only_b = 0;
+    for (long i = 0; i < n; ++i) {
+      const double u = s.Uniform();
+      only_b += u < 0.075;
+      only_a += u >= 0.075 && u < 0.1;
+    }
+    rejected += McNemarFromCounts(only_a, only_b).p_value < 0.05;
+  }
+  EXPECT_NEAR(static_cast<double>(rejected) / trials, 0.8, 0.04);
+}
+
+}  // namespace
+}  // namespace flctune::apps

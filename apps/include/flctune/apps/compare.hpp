@@ -79,6 +79,13 @@ struct PairedTest {
   double cliffs_delta = 0.0;            // of A's costs over B's; > 0: A costlier
   std::string verdict;                  // "B better", "B worse", "no significant difference"
   bool second_better = false;
+  // Power of this comparison for the success difference it observed (d =
+  // B's rate - A's, discordance pd = discordant pairs / n): the episodes
+  // McNemar needs to detect d at 80% power and level alpha
+  // (McNemarSampleSize), 0 when d = 0. When it exceeds the episodes run,
+  // the report warns: the set is too small for the difference it reports.
+  long episodes_needed = 0;
+  double power_at_observed = 0.0;  // McNemarPower(n, pd, d, alpha); 0 when d = 0
 };
 
 struct Comparison {

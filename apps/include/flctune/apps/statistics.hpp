@@ -146,6 +146,23 @@ McNemarResult McNemar(const std::vector<bool>& first, const std::vector<bool>& s
 // From the discordant counts alone; throws std::invalid_argument when negative.
 McNemarResult McNemarFromCounts(long only_first, long only_second);
 
+// Sample size and power of McNemar's test (Connor 1987, the normal
+// approximation without continuity correction), for planning a test set:
+//   discordance pd = P(exactly one controller succeeds) = p10 + p01,
+//   difference  d  = p10 - p01 (the success-rate difference to detect),
+//   n = ceil((z_{1-alpha/2} sqrt(pd) + z_{power} sqrt(pd - d^2))^2 / d^2),
+//   power(n) = Phi((|d| sqrt(n) - z_{1-alpha/2} sqrt(pd)) / sqrt(pd - d^2)).
+// A discordance below |d| is impossible (|p10 - p01| <= p10 + p01); it is
+// raised to |d|, the smallest discordance that difference allows, so a pilot
+// that saw almost no disagreement still gives a finite, honest size.
+// Throws std::invalid_argument unless d != 0, |d| < 1, pd in [0, 1],
+// alpha in (0, 1), power in (0, 1), n >= 1.
+long McNemarSampleSize(double discordance, double difference, double alpha, double power);
+double McNemarPower(long pairs, double discordance, double difference, double alpha);
+// The smallest |d| detectable with `pairs` pairs at that power (bisection on
+// McNemarPower, to 1e-6); 1 when even d -> 1 is not enough.
+double McNemarDetectableDifference(long pairs, double discordance, double alpha, double power);
+
 // Median of x_i - y_i (paired); NaN when empty. Throws std::invalid_argument
 // when the sizes differ or a value is NaN.
 double MedianDifference(const std::vector<double>& x, const std::vector<double>& y);
