@@ -58,7 +58,7 @@ void RunCompare(const CompareArgs& a) {
     for (int k = 2; labels.count(label); ++k) label = path + "#" + std::to_string(k);
     labels.insert(label);
     files.push_back(apps::LoadControllerFile(path));
-    entries.push_back({label, files.back().rules, files.back().pipeline});
+    entries.push_back({label, files.back().rules, files.back().pipeline, files.back().dwa});
   }
   sim::LoadOptions lo;
   lo.robot_radius_m = o.robot.radius_m;

@@ -581,6 +581,7 @@ CampaignInputs PrepareCampaign(const CampaignConfig& c) {
   ControllerFile controller;
   try {
     controller = LoadControllerFile(c.template_path);
+    if (controller.is_dwa()) throw std::invalid_argument("a DWA controller ([dwa]) has no rule set to tune");
     core::NavigationSchema::Resolve(controller.rules);
   } catch (const ParseError& e) {
     throw ParseError(c.file, template_line, "template: " + std::string(e.what()));

@@ -152,6 +152,10 @@ Comparison Compare(const std::vector<CompareEntry>& controllers, const std::vect
   std::vector<sim::ControllerFactory> factories;
   for (const CompareEntry& e : controllers) {
     try {
+      if (e.dwa) {
+        factories.push_back(MakeDwaControllerFactory(*e.dwa, e.pipeline, o.robot, o.sensor));
+        continue;
+      }
       const core::NavigationOptions nav = sim::NavigationOptionsFor(o.robot, o.sensor, e.pipeline.perception);
       factories.push_back(MakeControllerFactory(std::make_shared<const core::NavigationController>(e.engine, nav),
                                                 e.pipeline, o.robot, o.sensor));

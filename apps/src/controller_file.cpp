@@ -8,6 +8,7 @@
 #include <stdexcept>
 
 #include "flctune/core/formats.hpp"
+#include "flctune/sim/dwa.hpp"
 #include "flctune/sim/fuzzy_controller.hpp"
 #include "toml_reader.hpp"
 
@@ -109,6 +110,35 @@ int ReadGuidance(Reader& root, const std::string& file, sim::GuidanceOptions& o)
   return mode_line ? mode_line : r.TableLine();
 }
 
+// [dwa]: every key of sim::DwaOptions under its own name.
+sim::DwaOptions ReadDwa(const toml::table& t, const std::string& file) {
+  sim::DwaOptions o;
+  Reader r(t, "dwa", file);
+  r.Double("sim_time_s", o.sim_time_s);
+  r.Double("sim_period_s", o.sim_period_s);
+  r.Double("sim_granularity_m", o.sim_granularity_m);
+  r.Double("angular_sim_granularity_rad", o.angular_sim_granularity_rad);
+  r.Int("vx_samples", o.vx_samples);
+  r.Int("vth_samples", o.vth_samples);
+  r.Double("min_trans_vel_mps", o.min_trans_vel_mps);
+  r.Double("min_rot_vel_radps", o.min_rot_vel_radps);
+  r.Double("path_distance_bias", o.path_distance_bias);
+  r.Double("goal_distance_bias", o.goal_distance_bias);
+  r.Double("occdist_scale", o.occdist_scale);
+  r.Double("forward_point_distance_m", o.forward_point_distance_m);
+  r.Double("xy_goal_tolerance_m", o.xy_goal_tolerance_m);
+  r.Double("footprint_padding_m", o.footprint_padding_m);
+  r.Double("costmap_resolution_m", o.costmap_resolution_m);
+  r.Double("inflation_radius_m", o.inflation_radius_m);
+  r.Double("cost_scaling_factor", o.cost_scaling_factor);
+  r.Double("local_costmap_m", o.local_costmap_m);
+  r.Double("rotate_after_s", o.rotate_after_s);
+  r.Double("rotate_vel_radps", o.rotate_vel_radps);
+  if (auto e = sim::Validate(o)) r.Fail(FieldOf(*e), *e);
+  r.Finish();
+  return o;
+}
+
 }  // namespace
 
 bool IsControllerToml(const std::string& path) { return fs::path(path).extension() == ".toml"; }
@@ -125,23 +155,34 @@ ControllerFile ParseControllerToml(const std::string& text, const std::string& f
   Reader r(root, "", file);
   r.String("description", c.description);
   std::string rules;
-  if (!r.String("rules", rules)) {
-    throw ParseError(file, 1, "rules: missing (the rule set this controller runs, e.g. \"paper_handmade.fll\")");
-  }
-  fs::path p(rules);
-  if (p.is_relative()) p = fs::path(file).parent_path() / p;
-  c.rules_path = p.lexically_normal().string();
-  if (c.rules_path == c.path) r.Fail("rules", "names the controller file itself");
-  if (IsControllerToml(c.rules_path)) r.Fail("rules", "must be a rule set (.fll, .fis, .fcl, .json), not a controller TOML");
-  std::error_code ec;
-  if (!fs::is_regular_file(c.rules_path, ec)) r.Fail("rules", "rule set file '" + c.rules_path + "' does not exist");
-  try {
-    c.rules = core::ReadRuleSetFile(c.rules_path);
-  } catch (const std::exception& e) {
-    r.Fail("rules", e.what());
+  const bool has_rules = r.String("rules", rules);
+  if (const toml::table* dwa = r.Table("dwa")) {
+    if (has_rules) r.Fail("rules", "a DWA controller ([dwa]) has no rule set; remove `rules` or `[dwa]`");
+    c.dwa = ReadDwa(*dwa, file);
+    c.dwa_line = r.Line("dwa");
+  } else if (!has_rules) {
+    throw ParseError(file, 1, "rules: missing (the rule set this controller runs, e.g. \"paper_handmade.fll\"; "
+                              "or a [dwa] table for the DWA baseline)");
+  } else {
+    fs::path p(rules);
+    if (p.is_relative()) p = fs::path(file).parent_path() / p;
+    c.rules_path = p.lexically_normal().string();
+    if (c.rules_path == c.path) r.Fail("rules", "names the controller file itself");
+    if (IsControllerToml(c.rules_path)) r.Fail("rules", "must be a rule set (.fll, .fis, .fcl, .json), not a controller TOML");
+    std::error_code ec;
+    if (!fs::is_regular_file(c.rules_path, ec)) r.Fail("rules", "rule set file '" + c.rules_path + "' does not exist");
+    try {
+      c.rules = core::ReadRuleSetFile(c.rules_path);
+    } catch (const std::exception& e) {
+      r.Fail("rules", e.what());
+    }
   }
   ReadPerception(r, file, c.pipeline.perception);
   c.mode_line = ReadGuidance(r, file, c.pipeline.guidance);
+  if (c.dwa && !(c.pipeline.perception.memory_s > 0.0)) {
+    throw ParseError(file, c.dwa_line,
+                     "dwa: the DWA builds its costmap from the obstacle memory: [perception] memory_s must be > 0");
+  }
   r.Finish();
   return c;
 }
@@ -195,7 +236,19 @@ sim::ControllerFactory MakeControllerFactory(std::shared_ptr<const core::Navigat
                                   sensor);
 }
 
+sim::ControllerFactory MakeDwaControllerFactory(const sim::DwaOptions& dwa, const sim::PipelineOptions& pipeline,
+                                                const sim::RobotDef& robot, const sim::SensorDef& sensor) {
+  return sim::MakeDwaFactory(dwa, PipelineForRobot(pipeline, robot), robot, sensor);
+}
+
 sim::ControllerFactory MakeControllerFactory(const ControllerFile& c, const sim::RobotConfig& robot) {
+  if (c.dwa) {
+    try {
+      return MakeDwaControllerFactory(*c.dwa, c.pipeline, robot.robot, robot.sensor);
+    } catch (const std::invalid_argument& e) {
+      throw std::invalid_argument(c.path + ": " + e.what());
+    }
+  }
   std::shared_ptr<const core::NavigationController> nav;
   try {
     nav = std::make_shared<const core::NavigationController>(c.rules,

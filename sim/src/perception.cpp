@@ -204,9 +204,13 @@ SectorInputs ObstacleMemory::Update(const Observation& o) {
 
 std::vector<Vec2> ObstacleMemory::Points() const {
   std::vector<Vec2> out;
-  out.reserve(alive_.size());
-  for (std::int32_t idx : alive_) out.push_back({pool_[static_cast<std::size_t>(idx)].x, pool_[static_cast<std::size_t>(idx)].y});
+  PointsInto(&out);
   return out;
+}
+
+void ObstacleMemory::PointsInto(std::vector<Vec2>* out) const {
+  out->clear();
+  for (std::int32_t idx : alive_) out->push_back({pool_[static_cast<std::size_t>(idx)].x, pool_[static_cast<std::size_t>(idx)].y});
 }
 
 }  // namespace flctune::sim

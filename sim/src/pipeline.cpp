@@ -16,6 +16,7 @@ PipelineController::PipelineController(std::unique_ptr<Controller> local, const 
       memory_(options.perception, sensor),
       guidance_(options.guidance, sensor) {
   if (!local_) throw std::invalid_argument("PipelineController: null local controller");
+  aware_ = dynamic_cast<PipelineAwareController*>(local_.get());
 }
 
 void PipelineController::Begin(const EpisodeInfo& info) {
@@ -40,7 +41,7 @@ Command PipelineController::Act(const Observation& o) {
   local.goal_distance_m = g.goal_distance_m;
   local.goal_heading_rad = g.goal_heading_rad;
 
-  Command c = local_->Act(local);
+  Command c = aware_ ? aware_->ActWith(local, PipelineView{&memory_, &guidance_, g}) : local_->Act(local);
   if (g.has_carrot) {
     c.carrot_x_m = g.carrot.x_m;
     c.carrot_y_m = g.carrot.y_m;

@@ -23,6 +23,7 @@
 
 #include <cstdint>
 #include <functional>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -31,6 +32,7 @@
 #include "flctune/apps/campaign_config.hpp"
 #include "flctune/apps/statistics.hpp"
 #include "flctune/core/engine.hpp"
+#include "flctune/sim/dwa.hpp"
 #include "flctune/sim/episode.hpp"
 #include "flctune/sim/pipeline.hpp"
 
@@ -40,6 +42,7 @@ struct CompareEntry {
   std::string label;    // e.g. the file name; unique labels read best
   core::Engine engine;  // a navigation-schema engine
   sim::PipelineOptions pipeline;  // the navigation pipeline around it (default: none)
+  std::optional<sim::DwaOptions> dwa = std::nullopt;  // set: the DWA baseline (engine unused)
 };
 
 struct CompareOptions {

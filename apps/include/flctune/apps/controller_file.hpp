@@ -39,6 +39,12 @@
 //   heuristic_weight = 1.0
 //   escape_m = 0.3
 //
+// (c) the DWA baseline (sim/dwa.hpp): a [dwa] table instead of `rules`
+//     (every key of sim::DwaOptions, e.g. sim_time_s = 1.7, vx_samples = 3,
+//     path_distance_bias = 32.0; configs/controllers/dwa.toml lists them
+//     all), with the same [perception] (memory_s > 0: the costmap is built
+//     from the memory) and [guidance] tables.
+//
 // The planner's robot radius is always the robot's (RobotDef::radius_m), not
 // a key. Unknown keys, wrong types and values the options' Validate()
 // rejects are flctune::ParseError "file:line: key: message"; so is a
@@ -46,12 +52,14 @@
 #pragma once
 
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
 #include "flctune/core/engine.hpp"
 #include "flctune/core/navigation.hpp"
 #include "flctune/sim/controller.hpp"
+#include "flctune/sim/dwa.hpp"
 #include "flctune/sim/pipeline.hpp"
 #include "flctune/sim/robot_config.hpp"
 #include "flctune/sim/scenario.hpp"
@@ -60,13 +68,16 @@ namespace flctune::apps {
 
 struct ControllerFile {
   std::string path;         // the file as given
-  std::string rules_path;   // the rule set (for a bare rule set: `path`)
+  std::string rules_path;   // the rule set (for a bare rule set: `path`; empty for a DWA)
   std::string description;
-  core::Engine rules;
+  core::Engine rules;       // empty for a DWA
+  std::optional<sim::DwaOptions> dwa;  // set: the DWA baseline instead of rules
   sim::PipelineOptions pipeline;
   int mode_line = 0;        // line of [guidance] mode, for messages (0: none)
+  int dwa_line = 0;         // line of [dwa] (0: none)
 
   bool is_toml() const { return rules_path != path; }
+  bool is_dwa() const { return dwa.has_value(); }
 };
 
 // True when `path` names a controller TOML (by its extension).
@@ -86,7 +97,7 @@ std::string WriteControllerToml(const std::string& description, const std::strin
 // The pipeline for a robot: the planner's radius is the robot's.
 sim::PipelineOptions PipelineForRobot(sim::PipelineOptions pipeline, const sim::RobotDef& robot);
 
-// One sim::Controller per call: the compiled rule set (NavigationOptions
+// One sim::Controller per call: the DWA, or the compiled rule set (NavigationOptions
 // from robot and sensor) inside the pipeline. Throws std::invalid_argument
 // "PATH: ..." when the rule set lacks the navigation schema.
 sim::ControllerFactory MakeControllerFactory(const ControllerFile& controller, const sim::RobotConfig& robot);
@@ -94,6 +105,11 @@ sim::ControllerFactory MakeControllerFactory(const ControllerFile& controller, c
 sim::ControllerFactory MakeControllerFactory(std::shared_ptr<const core::NavigationController> rules,
                                              const sim::PipelineOptions& pipeline, const sim::RobotDef& robot,
                                              const sim::SensorDef& sensor);
+
+// DWA controllers in the pipeline (the planner's radius the robot's).
+// Throws std::invalid_argument for invalid options.
+sim::ControllerFactory MakeDwaControllerFactory(const sim::DwaOptions& dwa, const sim::PipelineOptions& pipeline,
+                                                const sim::RobotDef& robot, const sim::SensorDef& sensor);
 
 // Refuses a controller whose guidance cannot run on every scenario (map mode
 // on a world without a map, a start or goal inside an obstacle):

@@ -109,6 +109,8 @@ class ObstacleMemory {
 
   // The remembered points, odometry frame (for renders and tests).
   std::vector<Vec2> Points() const;
+  // The same into `out` (cleared; reuses its capacity: no allocation once grown).
+  void PointsInto(std::vector<Vec2>* out) const;
   std::size_t size() const { return alive_.size(); }
   const PerceptionOptions& options() const { return options_; }
 

@@ -10,7 +10,9 @@
 //
 // PipelineController wraps any Controller: it rewrites the sector and goal
 // fields of the Observation and hands it on; the local controller never
-// knows. With PipelineOptions{} (no memory, the sensor's sectors, goal
+// knows. A local controller that plans on the stages themselves (the DWA
+// baseline, dwa.hpp: a costmap of the memory's points, the guidance path)
+// derives from PipelineAwareController and gets them through a PipelineView. With PipelineOptions{} (no memory, the sensor's sectors, goal
 // guidance) the wrapper is the identity and the local controller sees the
 // observation unchanged, bit for bit.
 //
@@ -39,6 +41,21 @@ struct PipelineOptions {
 // The first problem of either stage ("PerceptionOptions::memory_s = -1; ...") or nullopt.
 std::optional<std::string> Validate(const PipelineOptions& options);
 
+// The stages after this step's updates; valid during the call only.
+struct PipelineView {
+  const ObstacleMemory* memory = nullptr;  // null without a pipeline
+  const Guidance* guidance = nullptr;      // its path() is in the odometry frame
+  GuidanceOutput guidance_output;
+};
+
+// A local controller that reads the stages. Outside a pipeline, Act(o)
+// calls ActWith(o, PipelineView{}): no memory, no path.
+class PipelineAwareController : public Controller {
+ public:
+  virtual Command ActWith(const Observation& observation, const PipelineView& view) = 0;
+  Command Act(const Observation& observation) override { return ActWith(observation, PipelineView{}); }
+};
+
 class PipelineController : public Controller {
  public:
   // Throws std::invalid_argument for a null local controller, or invalid
@@ -55,6 +72,7 @@ class PipelineController : public Controller {
 
  private:
   std::unique_ptr<Controller> local_;
+  PipelineAwareController* aware_ = nullptr;  // local_, when it reads the stages
   PipelineOptions options_;
   ObstacleMemory memory_;
   Guidance guidance_;
