@@ -85,6 +85,15 @@ std::vector<Bad> BadFiles() {
       {"bad_lookahead.toml", rules + "[guidance]\nmode = \"online\"\nlookahead_m = 0.0\n", 4,
        "guidance.lookahead_m: GuidanceOptions::lookahead_m = 0"},
       {"wrong_type.toml", rules + "[perception]\nmemory_s = \"three\"\n", 3, "perception.memory_s"},
+      {"dwa_typo.toml", "description = \"d\"\n[perception]\nmemory_s = 3.0\n[dwa]\nsim_time_s = 1.0\nvx_sample = 3\n", 6,
+       "unknown key 'dwa.vx_sample' (did you mean 'dwa.vx_samples'?)"},
+      {"dwa_bad_value.toml", "[perception]\nmemory_s = 3.0\n[dwa]\nsim_time_s = 1.0\nvx_samples = 0\n", 5,
+       "dwa.vx_samples: DwaOptions::vx_samples = 0; must be in [1, 100]"},
+      {"dwa_wrong_type.toml", "[perception]\nmemory_s = 3.0\n[dwa]\npath_distance_bias = \"high\"\n", 4,
+       "dwa.path_distance_bias"},
+      {"dwa_and_rules.toml", rules + "[perception]\nmemory_s = 3.0\n[dwa]\n", 1, "a DWA controller ([dwa]) has no rule set"},
+      {"dwa_no_memory.toml", "description = \"d\"\n[dwa]\nsim_time_s = 1.7\n", 2,
+       "dwa: the DWA builds its costmap from the obstacle memory: [perception] memory_s must be > 0"},
   };
 }
 
@@ -142,6 +151,17 @@ TEST(ControllerFile, ShippedControllersLoad) {
     EXPECT_TRUE(c.pipeline.perception.custom_sectors) << name;
   }
   EXPECT_EQ(LoadControllerFile(Shipped("handmade_map.toml")).pipeline.guidance.mode, sim::GuidanceMode::kMap);
+  const ControllerFile dwa = LoadControllerFile(Shipped("dwa.toml"));
+  ASSERT_TRUE(dwa.is_dwa());
+  EXPECT_EQ(dwa.pipeline.perception.memory_s, 3.0);
+  EXPECT_EQ(dwa.pipeline.guidance.mode, sim::GuidanceMode::kOnline);
+  EXPECT_EQ(dwa.dwa->sim_time_s, 1.7);
+  EXPECT_EQ(dwa.dwa->vx_samples, 3);
+  EXPECT_EQ(dwa.dwa->vth_samples, 20);
+  EXPECT_EQ(dwa.dwa->path_distance_bias, 32.0);
+  EXPECT_EQ(dwa.dwa->goal_distance_bias, 24.0);
+  EXPECT_EQ(dwa.dwa->occdist_scale, 0.01);
+  EXPECT_TRUE(MakeControllerFactory(dwa, sim::RobotConfig{})() != nullptr);
   EXPECT_EQ(LoadControllerFile(Shipped("handmade_online.toml")).pipeline.guidance.mode, sim::GuidanceMode::kOnline);
 }
 
