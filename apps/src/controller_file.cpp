@@ -110,30 +110,44 @@ int ReadGuidance(Reader& root, const std::string& file, sim::GuidanceOptions& o)
   return mode_line ? mode_line : r.TableLine();
 }
 
-// [dwa]: every key of sim::DwaOptions under its own name.
+// [dwa]: every key of sim::DwaOptions under its own name (read and written
+// from this one list).
+struct DwaDoubleKey {
+  const char* key;
+  double sim::DwaOptions::*field;
+};
+constexpr DwaDoubleKey kDwaDoubles[] = {
+    {"sim_time_s", &sim::DwaOptions::sim_time_s},
+    {"sim_period_s", &sim::DwaOptions::sim_period_s},
+    {"sim_granularity_m", &sim::DwaOptions::sim_granularity_m},
+    {"angular_sim_granularity_rad", &sim::DwaOptions::angular_sim_granularity_rad},
+    {"min_trans_vel_mps", &sim::DwaOptions::min_trans_vel_mps},
+    {"min_rot_vel_radps", &sim::DwaOptions::min_rot_vel_radps},
+    {"path_distance_bias", &sim::DwaOptions::path_distance_bias},
+    {"goal_distance_bias", &sim::DwaOptions::goal_distance_bias},
+    {"occdist_scale", &sim::DwaOptions::occdist_scale},
+    {"forward_point_distance_m", &sim::DwaOptions::forward_point_distance_m},
+    {"xy_goal_tolerance_m", &sim::DwaOptions::xy_goal_tolerance_m},
+    {"footprint_padding_m", &sim::DwaOptions::footprint_padding_m},
+    {"costmap_resolution_m", &sim::DwaOptions::costmap_resolution_m},
+    {"inflation_radius_m", &sim::DwaOptions::inflation_radius_m},
+    {"cost_scaling_factor", &sim::DwaOptions::cost_scaling_factor},
+    {"local_costmap_m", &sim::DwaOptions::local_costmap_m},
+    {"rotate_after_s", &sim::DwaOptions::rotate_after_s},
+    {"rotate_vel_radps", &sim::DwaOptions::rotate_vel_radps},
+};
+struct DwaIntKey {
+  const char* key;
+  int sim::DwaOptions::*field;
+};
+constexpr DwaIntKey kDwaInts[] = {{"vx_samples", &sim::DwaOptions::vx_samples},
+                                  {"vth_samples", &sim::DwaOptions::vth_samples}};
+
 sim::DwaOptions ReadDwa(const toml::table& t, const std::string& file) {
   sim::DwaOptions o;
   Reader r(t, "dwa", file);
-  r.Double("sim_time_s", o.sim_time_s);
-  r.Double("sim_period_s", o.sim_period_s);
-  r.Double("sim_granularity_m", o.sim_granularity_m);
-  r.Double("angular_sim_granularity_rad", o.angular_sim_granularity_rad);
-  r.Int("vx_samples", o.vx_samples);
-  r.Int("vth_samples", o.vth_samples);
-  r.Double("min_trans_vel_mps", o.min_trans_vel_mps);
-  r.Double("min_rot_vel_radps", o.min_rot_vel_radps);
-  r.Double("path_distance_bias", o.path_distance_bias);
-  r.Double("goal_distance_bias", o.goal_distance_bias);
-  r.Double("occdist_scale", o.occdist_scale);
-  r.Double("forward_point_distance_m", o.forward_point_distance_m);
-  r.Double("xy_goal_tolerance_m", o.xy_goal_tolerance_m);
-  r.Double("footprint_padding_m", o.footprint_padding_m);
-  r.Double("costmap_resolution_m", o.costmap_resolution_m);
-  r.Double("inflation_radius_m", o.inflation_radius_m);
-  r.Double("cost_scaling_factor", o.cost_scaling_factor);
-  r.Double("local_costmap_m", o.local_costmap_m);
-  r.Double("rotate_after_s", o.rotate_after_s);
-  r.Double("rotate_vel_radps", o.rotate_vel_radps);
+  for (const DwaDoubleKey& k : kDwaDoubles) r.Double(k.key, o.*k.field);
+  for (const DwaIntKey& k : kDwaInts) r.Int(k.key, o.*k.field);
   if (auto e = sim::Validate(o)) r.Fail(FieldOf(*e), *e);
   r.Finish();
   return o;
@@ -197,14 +211,21 @@ ControllerFile LoadControllerFile(const std::string& path) {
 }
 
 std::string WriteControllerToml(const std::string& description, const std::string& rules_ref,
-                                const sim::PipelineOptions& pipeline) {
+                                const sim::PipelineOptions& pipeline, const std::optional<sim::DwaOptions>& dwa) {
   const sim::PerceptionOptions& p = pipeline.perception;
   const sim::GuidanceOptions& g = pipeline.guidance;
   std::ostringstream o;
   o << "# A flctune controller (apps/include/flctune/apps/controller_file.hpp): a rule set\n"
-       "# and the navigation pipeline around it. Every key is written.\n";
+       "# (or the DWA baseline) and the navigation pipeline around it. Every key is written.\n";
   o << "description = " << Quote(description) << "\n";
-  o << "rules = " << Quote(rules_ref) << "\n\n[perception]\n";
+  if (dwa) {
+    o << "\n[dwa]\n";
+    for (const DwaDoubleKey& k : kDwaDoubles) o << k.key << " = " << F((*dwa).*k.field) << "\n";
+    for (const DwaIntKey& k : kDwaInts) o << k.key << " = " << (*dwa).*k.field << "\n";
+  } else {
+    o << "rules = " << Quote(rules_ref) << "\n";
+  }
+  o << "\n[perception]\n";
   o << "memory_s = " << F(p.memory_s) << "\nmemory_range_m = " << F(p.memory_range_m)
     << "\nmemory_cell_m = " << F(p.memory_cell_m) << "\nclear_margin_m = " << F(p.clear_margin_m)
     << "\nclear_width_m = " << F(p.clear_width_m) << "\nclear_nan_beyond_m = " << F(p.clear_nan_beyond_m)

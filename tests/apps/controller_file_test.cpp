@@ -331,6 +331,23 @@ TEST(ControllerFile, WriteThenParseGivesTheSameOptions) {
   EXPECT_EQ(WriteControllerToml("round trip", Rules(), c.pipeline), text);
 }
 
+TEST(ControllerFile, DwaWritesAndReadsBackExactly) {
+  const ControllerFile shipped = LoadControllerFile(Shipped("dwa.toml"));
+  sim::DwaOptions d = *shipped.dwa;
+  d.sim_time_s = 1.3;
+  d.vx_samples = 5;
+  d.occdist_scale = 0.1 / 3.0;
+  const std::string text = WriteControllerToml("dwa", "", shipped.pipeline, d);
+  EXPECT_EQ(text.find("rules ="), std::string::npos);
+  const ControllerFile back = ParseControllerToml(text, Write("dwa_round_trip.toml", text));
+  ASSERT_TRUE(back.is_dwa());
+  EXPECT_EQ(back.dwa->sim_time_s, 1.3);
+  EXPECT_EQ(back.dwa->vx_samples, 5);
+  EXPECT_EQ(back.dwa->occdist_scale, 0.1 / 3.0);
+  EXPECT_EQ(back.dwa->footprint_padding_m, shipped.dwa->footprint_padding_m);
+  EXPECT_EQ(WriteControllerToml("dwa", "", back.pipeline, back.dwa), text);
+}
+
 
 TEST(ControllerFile, ShippedOnlineControllerGetsOutOfADeadEnd) {
   const sim::Scenario s = UTrap();

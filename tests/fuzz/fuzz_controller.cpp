@@ -9,7 +9,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   static const std::string kFile = std::string(FLCTUNE_SOURCE_DIR) + "/configs/controllers/fuzz.toml";
   fuzz::ExpectOnlyParseErrors([&] {
     const apps::ControllerFile c = apps::ParseControllerToml(fuzz::Text(data, size), kFile);
-    const std::string written = apps::WriteControllerToml(c.description, c.rules_path, c.pipeline);
+    const std::string written = apps::WriteControllerToml(c.description, c.rules_path, c.pipeline, c.dwa);
     try {
       apps::ParseControllerToml(written, kFile);
     } catch (const ParseError& e) {

@@ -90,9 +90,11 @@ ControllerFile ParseControllerToml(const std::string& text, const std::string& f
 
 // The controller as TOML with every key written (exact numbers), naming its
 // rule set as `rules_ref` (written as given: a path relative to where the
-// TOML will be). ParseControllerToml reads it back to the same options.
+// TOML will be), or, with `dwa`, the DWA's [dwa] table instead of `rules`.
+// ParseControllerToml reads it back to the same options.
 std::string WriteControllerToml(const std::string& description, const std::string& rules_ref,
-                                const sim::PipelineOptions& pipeline);
+                                const sim::PipelineOptions& pipeline,
+                                const std::optional<sim::DwaOptions>& dwa = std::nullopt);
 
 // The pipeline for a robot: the planner's radius is the robot's.
 sim::PipelineOptions PipelineForRobot(sim::PipelineOptions pipeline, const sim::RobotDef& robot);
