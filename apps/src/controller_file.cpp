@@ -262,6 +262,17 @@ sim::ControllerFactory MakeDwaControllerFactory(const sim::DwaOptions& dwa, cons
   return sim::MakeDwaFactory(dwa, PipelineForRobot(pipeline, robot), robot, sensor);
 }
 
+std::shared_ptr<const core::NavigationController> MakeNavigationController(const ControllerFile& c,
+                                                                          const sim::RobotConfig& robot) {
+  if (c.dwa) throw std::invalid_argument(c.path + ": a DWA controller ([dwa]) has no rule set");
+  try {
+    return std::make_shared<const core::NavigationController>(
+        c.rules, sim::NavigationOptionsFor(robot.robot, robot.sensor, c.pipeline.perception));
+  } catch (const std::invalid_argument& e) {
+    throw std::invalid_argument(c.rules_path + ": " + e.what());
+  }
+}
+
 sim::ControllerFactory MakeControllerFactory(const ControllerFile& c, const sim::RobotConfig& robot) {
   if (c.dwa) {
     try {
@@ -270,14 +281,7 @@ sim::ControllerFactory MakeControllerFactory(const ControllerFile& c, const sim:
       throw std::invalid_argument(c.path + ": " + e.what());
     }
   }
-  std::shared_ptr<const core::NavigationController> nav;
-  try {
-    nav = std::make_shared<const core::NavigationController>(c.rules,
-                                                             sim::NavigationOptionsFor(robot.robot, robot.sensor, c.pipeline.perception));
-  } catch (const std::invalid_argument& e) {
-    throw std::invalid_argument(c.rules_path + ": " + e.what());
-  }
-  return MakeControllerFactory(std::move(nav), c.pipeline, robot.robot, robot.sensor);
+  return MakeControllerFactory(MakeNavigationController(c, robot), c.pipeline, robot.robot, robot.sensor);
 }
 
 void CheckControllerOnScenarios(const ControllerFile& c, const std::vector<sim::Scenario>& scenarios,
