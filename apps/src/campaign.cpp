@@ -39,12 +39,31 @@ void Bookkeeping::Consider(const std::vector<double>& genome, double cost, doubl
   }
 }
 
+void Bookkeeping::RecordIncumbent(const std::vector<double>& genome) {
+  std::size_t k = 0;
+  while (k < incumbents.size() && incumbents[k] != genome) ++k;
+  if (k == incumbents.size()) incumbents.push_back(genome);
+  row_incumbent.push_back(static_cast<int>(k));
+}
+
+std::vector<double> IncumbentTestCosts(const CampaignConfig& c, const CampaignInputs& in,
+                                       const NavigationObjective& objective, const Bookkeeping& book) {
+  std::vector<double> per_row(book.log.size(), kNaN);
+  if (book.row_incumbent.size() != book.log.size() || book.incumbents.empty() || in.test.empty()) return per_row;
+  const std::vector<double> costs =
+      objective.AggregatedCosts(book.incumbents, in.test, NoiseSeed(c.seed, NoisePurpose::kTest));
+  for (std::size_t r = 0; r < per_row.size(); ++r) per_row[r] = costs[static_cast<std::size_t>(book.row_incumbent[r])];
+  return per_row;
+}
+
 nlohmann::json Bookkeeping::ToJson() const {
   nlohmann::json rows = nlohmann::json::array();
   for (const LogRow& r : log) {
     rows.push_back({r.generation, r.evaluations, opt::EncodeDouble(r.best), opt::EncodeDouble(r.mean),
                     opt::EncodeDouble(r.std), opt::EncodeDouble(r.validation), opt::EncodeDouble(r.elapsed_s)});
   }
+  nlohmann::json incumbents_json = nlohmann::json::array();
+  for (const std::vector<double>& g : incumbents) incumbents_json.push_back(opt::EncodeDoubles(g));
   nlohmann::json islands = nlohmann::json::array();
   for (const IslandRow& r : island_log) {
     islands.push_back({r.generation, r.island, r.evaluations, opt::EncodeDouble(r.best), opt::EncodeDouble(r.mean),
@@ -63,6 +82,8 @@ nlohmann::json Bookkeeping::ToJson() const {
           {"last_validation", opt::EncodeDouble(cache.cost)},
           {"finished", finished},
           {"log", rows},
+          {"incumbents", incumbents_json},
+          {"row_incumbent", row_incumbent},
           {"island_log", islands},
           {"migrations", migrated},
           {"champion_f", opt::EncodeDouble(champion_f)},
@@ -90,6 +111,13 @@ Bookkeeping Bookkeeping::FromJson(const nlohmann::json& j) {
     row.validation = opt::DecodeDouble(r.at(5).get<std::string>());
     row.elapsed_s = opt::DecodeDouble(r.at(6).get<std::string>());
     b.log.push_back(row);
+  }
+  if (j.contains("incumbents")) {  // absent in checkpoints written before generalisation.csv
+    for (const auto& g : j.at("incumbents")) b.incumbents.push_back(opt::DecodeDoubles(g, "incumbents"));
+    b.row_incumbent = j.at("row_incumbent").get<std::vector<int>>();
+    for (int k : b.row_incumbent) {
+      if (k < 0 || static_cast<std::size_t>(k) >= b.incumbents.size()) throw std::runtime_error("row_incumbent: bad index");
+    }
   }
   for (const auto& r : j.at("island_log")) {
     IslandRow row;
@@ -263,7 +291,7 @@ nlohmann::json Num(double v) {
 
 std::string ReportMarkdown(const CampaignConfig& c, const CampaignInputs& in, const TuneResult& r,
                            const std::vector<std::string>& mf_files, bool constants, int trajectories,
-                           const std::string& comparison_md) {
+                           const std::string& comparison_md, bool generalisation) {
   std::ostringstream o;
   o << "# Campaign `" << c.name << "`\n\n";
   if (!c.description.empty()) o << c.description << "\n\n";
@@ -283,6 +311,11 @@ std::string ReportMarkdown(const CampaignConfig& c, const CampaignInputs& in, co
   o << buf << "\n";
   o << "## Result on the test set (scenarios never used in tuning)\n\n" << comparison_md << "\n";
   o << "## Convergence\n\n![convergence](convergence.svg)\n\n";
+  if (generalisation) {
+    o << "Training best, validation of the incumbent and, computed at the end, the test cost of each generation's "
+         "incumbent (`generalisation.csv`): where validation and test rise while training falls, the search fits the "
+         "training scenarios only.\n\n";
+  }
   o << "## Membership functions before and after\n\n";
   for (const std::string& f : mf_files) o << "![" << f << "](" << f << ")\n\n";
   if (constants) o << "![constants](constants.svg)\n\n";
@@ -293,7 +326,9 @@ std::string ReportMarkdown(const CampaignConfig& c, const CampaignInputs& in, co
   o << "## Files\n\n"
        "- `best.fll`, `best.fis`, `best.fcl`, `best.json`: the tuned rule set (fuzzylite, MATLAB, IEC 61131-7, flctune JSON)\n"
        "- `best_genome.json`: the genes with names, exact values in `hex`\n"
-       "- `log.csv`: generation, evaluations, best, mean, std, validation of the incumbent, elapsed_s\n"
+       "- `log.csv`: generation, evaluations, best, mean, std, validation of the incumbent, elapsed_s\n";
+  if (generalisation) o << "- `generalisation.csv`: generation, best, validation, test cost of the generation's incumbent\n";
+  o << ""
        "- `comparison.md`, `comparison.json`: the test-set comparison with per-episode results\n"
        "- `checkpoint.json`: optimizer state and campaign bookkeeping (`--resume`)\n"
        "- `campaign.toml`: the campaign as resolved (every default filled in)\n";
@@ -361,8 +396,13 @@ void WriteOutputs(const CampaignConfig& c, const CampaignInputs& in, const Navig
   Write(dir, "comparison.json", ComparisonJson(result.comparison).dump(1) + "\n");
 
   if (stopped()) return;
+  if (options.status) options.status("evaluating each generation's incumbent on the test set");
+  const std::vector<double> test_costs = IncumbentTestCosts(c, in, objective, book);
+  if (stopped()) return;
+  const bool generalisation = !book.row_incumbent.empty() && book.row_incumbent.size() == book.log.size();
+  if (generalisation) Write(dir, "generalisation.csv", GeneralisationCsv(book.log, test_costs));
   if (options.status) options.status("writing the report");
-  Write(dir, "convergence.svg", ConvergenceSvg(book.log));
+  Write(dir, "convergence.svg", ConvergenceSvg(book.log, generalisation ? test_costs : std::vector<double>{}));
   std::vector<std::string> mf_files;
   for (const core::BreakpointGroup& g : c.spec.breakpoints) {
     for (const std::string& v : g.variables) {
@@ -407,7 +447,8 @@ void WriteOutputs(const CampaignConfig& c, const CampaignInputs& in, const Navig
   if (stopped()) return;
   result.stats = objective.stats();
   result.total_s = Since(t0);
-  Write(dir, "report.md", ReportMarkdown(c, in, result, mf_files, !constant_outputs.empty(), trajectories, comparison_md));
+  Write(dir, "report.md", ReportMarkdown(c, in, result, mf_files, !constant_outputs.empty(), trajectories, comparison_md,
+                                          generalisation));
 
   nlohmann::json s;
   s["format"] = "flctune-campaign-summary";
@@ -539,6 +580,7 @@ TuneResult RunSingle(const CampaignConfig& c, const CampaignInputs& in, const Tu
       v = validate(state.best_x(), state.best_f(), rec.generation);
     }
     book.log.push_back(LogRow{rec.generation, rec.evaluations, rec.best_f, rec.mean_f, rec.std_f, v, rec.elapsed_s});
+    book.RecordIncumbent(state.best_x());
     Write(dir, "log.csv", LogCsv(book.log));
     write_checkpoint(state);
     ++session_generations;

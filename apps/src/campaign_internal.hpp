@@ -61,6 +61,11 @@ struct Bookkeeping {
   int best_generation = -1;
   ValidationCache cache;            // single population (islands keep theirs in the island file)
   std::vector<LogRow> log;
+  // Single-population runs: the incumbent of each log row, as an index into
+  // the distinct incumbents (first-seen order), for their test costs at the
+  // end (generalisation.csv). Empty in island runs and old checkpoints.
+  std::vector<std::vector<double>> incumbents;
+  std::vector<int> row_incumbent;
   std::vector<IslandRow> island_log;    // island runs only
   std::vector<MigrationRow> migrations; // island runs only
   bool finished = false;
@@ -74,6 +79,9 @@ struct Bookkeeping {
   // A validated genome: kept when strictly better than the best so far (so
   // ties keep the earlier one).
   void Consider(const std::vector<double>& genome, double cost, double training, int generation);
+
+  // Records the incumbent of the log row just added.
+  void RecordIncumbent(const std::vector<double>& genome);
 
   // Copies the reported genome and costs into a result.
   void Report(TuneResult& result) const {
@@ -91,6 +99,12 @@ struct Bookkeeping {
 // validation noise, through `cache`.
 double Validate(const NavigationObjective& objective, const CampaignInputs& in, std::uint64_t validation_seed,
                 const std::vector<double>& genome, ValidationCache& cache);
+
+// The test-set cost (fitness aggregate, the test noise seed) of each log
+// row's incumbent, each distinct incumbent run once in one batch; NaN for
+// every row when the incumbents were not recorded (island runs).
+std::vector<double> IncumbentTestCosts(const CampaignConfig& c, const CampaignInputs& in,
+                                       const NavigationObjective& objective, const Bookkeeping& book);
 
 // The progress line's numbers after `generation`: evaluations counted since
 // `session_start_evals`, the pace of this session's `session_generations`.

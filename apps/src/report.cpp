@@ -144,13 +144,28 @@ std::string LogCsv(const std::vector<LogRow>& rows) {
   return o.str();
 }
 
-std::string ConvergenceSvg(const std::vector<LogRow>& rows) {
+std::string GeneralisationCsv(const std::vector<LogRow>& rows, const std::vector<double>& test_cost) {
+  if (test_cost.size() != rows.size()) throw std::invalid_argument("GeneralisationCsv: one test cost per row");
+  std::ostringstream o;
+  o << "generation,best,validation,test_cost\n";
+  for (std::size_t k = 0; k < rows.size(); ++k) {
+    o << rows[k].generation << "," << G(rows[k].best) << "," << G(rows[k].validation) << "," << G(test_cost[k]) << "\n";
+  }
+  return o.str();
+}
+
+std::string ConvergenceSvg(const std::vector<LogRow>& rows, const std::vector<double>& test_cost) {
+  if (!test_cost.empty() && test_cost.size() != rows.size()) {
+    throw std::invalid_argument("ConvergenceSvg: one test cost per row");
+  }
   Frame f;
   f.w = 820;
   f.right = 200;  // the legend
   double lo = std::numeric_limits<double>::infinity(), hi = -lo;
-  for (const LogRow& r : rows) {
-    for (double v : {r.best, r.mean, r.validation}) {
+  for (std::size_t k = 0; k < rows.size(); ++k) {
+    const LogRow& r = rows[k];
+    const double t = test_cost.empty() ? std::numeric_limits<double>::quiet_NaN() : test_cost[k];
+    for (double v : {r.best, r.mean, r.validation, t}) {
       if (std::isfinite(v)) lo = std::min(lo, v), hi = std::max(hi, v);
     }
   }
@@ -160,19 +175,27 @@ std::string ConvergenceSvg(const std::vector<LogRow>& rows) {
   f.x1 = rows.empty() ? 1 : std::max(1, rows.back().generation);
   f.y0 = lo - 0.05 * (hi - lo);
   f.y1 = hi + 0.05 * (hi - lo);
-  std::vector<std::pair<double, double>> best, mean, val;
-  for (const LogRow& r : rows) {
+  std::vector<std::pair<double, double>> best, mean, val, test;
+  for (std::size_t k = 0; k < rows.size(); ++k) {
+    const LogRow& r = rows[k];
     if (std::isfinite(r.best)) best.emplace_back(r.generation, r.best);
     if (std::isfinite(r.mean)) mean.emplace_back(r.generation, r.mean);
     if (std::isfinite(r.validation)) val.emplace_back(r.generation, r.validation);
+    if (!test_cost.empty() && std::isfinite(test_cost[k])) test.emplace_back(r.generation, test_cost[k]);
   }
   std::string s = Header(f.w, f.h) + Axes(f, "Convergence", "generation", "cost");
   s += Polyline(f, mean, "#999", "stroke-dasharray=\"4 3\"");
   s += Polyline(f, best, kPalette[0]);
   s += Polyline(f, val, kPalette[1]);
-  s += Legend(f, {{"training best so far", "stroke=\"#1f77b4\""},
-                  {"population mean", "stroke=\"#999\" stroke-dasharray=\"4 3\""},
-                  {"validation of incumbent", "stroke=\"#d62728\""}});
+  std::vector<std::pair<std::string, std::string>> legend = {
+      {"training best so far", "stroke=\"#1f77b4\""},
+      {"population mean", "stroke=\"#999\" stroke-dasharray=\"4 3\""},
+      {"validation of incumbent", "stroke=\"#d62728\""}};
+  if (!test.empty()) {
+    s += Polyline(f, test, kPalette[2]);
+    legend.emplace_back("test of incumbent (at the end)", std::string("stroke=\"") + kPalette[2] + "\"");
+  }
+  s += Legend(f, legend);
   return s + "</svg>\n";
 }
 

@@ -18,6 +18,8 @@
 //   rtf_memory, rtf_map, rtf_online  as rtf_full, with the rules inside the
 //              navigation pipelines of configs/controllers/handmade_{memory,
 //              map,online}.toml (obstacle memory; map / online guidance).
+//   rtf_dwa    as rtf_full, with the DWA baseline (configs/controllers/dwa.toml:
+//              memory + online guidance + ROS's dynamic window approach).
 //   speedup_2_threads = wall(1 thread) / wall(2 threads) of the same RunBatch
 //              of full episodes (OpenMP, dynamic schedule).
 //   control_speedup_2_threads = the same ratio for a trivially parallel
@@ -257,10 +259,11 @@ int RunRollout(const Args& args) {
   // a warm-up pass, outside the timings, as a campaign amortises them over
   // every genome.
   sim::AttachPriorMapCaches(scenes);
-  const char* const kPipelines[] = {"memory", "map", "online"};
+  const char* const kPipelines[] = {"memory", "map", "online", "dwa"};
+  const char* const kPipelineFiles[] = {"handmade_memory.toml", "handmade_map.toml", "handmade_online.toml", "dwa.toml"};
   std::vector<sim::ControllerFactory> pipeline_factories;
-  for (const char* name : kPipelines) {
-    const std::string file = FindController(std::string("configs/controllers/handmade_") + name + ".toml");
+  for (const char* name : kPipelineFiles) {
+    const std::string file = FindController(std::string("configs/controllers/") + name);
     try {
       sim::RobotConfig rc;
       pipeline_factories.push_back(apps::MakeControllerFactory(apps::LoadControllerFile(file), rc));
@@ -273,7 +276,7 @@ int RunRollout(const Args& args) {
     std::unique_ptr<sim::Controller> c = pipeline_factories[1]();
     sim::RunEpisode(s, robot, sensor, *c, sim::EpisodeOptions{});
   }
-  std::vector<std::vector<double>> pipeline_rtf(3);
+  std::vector<std::vector<double>> pipeline_rtf(4);
 
   const double load = LoadAverage();
   std::vector<double> bare, full, speedup, bare_wall, full_wall, cpu_ratio, control, map_rtf, map_ratio;
@@ -400,15 +403,16 @@ int RunRollout(const Args& args) {
     j["rtf_memory"] = Median(pipeline_rtf[0]);
     j["rtf_map"] = Median(pipeline_rtf[1]);
     j["rtf_online"] = Median(pipeline_rtf[2]);
+    j["rtf_dwa"] = Median(pipeline_rtf[3]);
     std::cout << j.dump(2) << "\n";
   } else {
     std::printf("rollout on room-50 (%d scenes, median of %d repeats)\n", scene_count, repeats);
     std::printf("  rtf_bare           %10.0f   (CPU time of this thread)\n", rtf_bare);
     std::printf("  rtf_full           %10.0f   (target >= 7000)\n", rtf_full);
     std::printf("  full_over_bare     %10.3f   (target >= 0.9)\n", rtf_full / rtf_bare);
-    for (std::size_t p = 0; p < 3; ++p) {
-      std::printf("  rtf_%-14s %10.0f   (handmade_%s.toml; target >= 5000)\n", kPipelines[p], Median(pipeline_rtf[p]),
-                  kPipelines[p]);
+    for (std::size_t p = 0; p < 4; ++p) {
+      std::printf("  rtf_%-14s %10.0f   (%s%s)\n", kPipelines[p], Median(pipeline_rtf[p]), kPipelineFiles[p],
+                  p < 3 ? "; target >= 5000" : "");
     }
     std::printf("  speedup_2_threads  %10.3f   (target >= 1.85; wall time, load average %.1f)\n", sp, load);
     std::printf("  control speedup    %10.3f   (trivial parallel loop: what the machine gives now)\n", Median(control));

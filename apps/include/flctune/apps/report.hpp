@@ -1,7 +1,8 @@
 // Small SVG plots and the campaign's report.md.
 //
-//   ConvergenceSvg   training best / population mean per generation, and the
-//                    validation cost of the incumbent (x: generation)
+//   ConvergenceSvg   training best / population mean per generation, the
+//                    validation cost of the incumbent and (when given) the
+//                    test cost of each generation's incumbent (x: generation)
 //   MembershipSvg    the terms of one input variable before (dashed) and
 //                    after tuning (solid), sampled at 400 points over the universe
 //   ConstantsSvg     the Constant terms of outputs before/after as bars
@@ -37,7 +38,11 @@ struct LogRow {
 // with 17 significant digits ("nan" when not validated).
 std::string LogCsv(const std::vector<LogRow>& rows);
 
-std::string ConvergenceSvg(const std::vector<LogRow>& rows);
+// `test_cost`: empty, or one value per row (NaN: none), drawn as a fourth line.
+std::string ConvergenceSvg(const std::vector<LogRow>& rows, const std::vector<double>& test_cost = {});
+// "generation,best,validation,test_cost" + one line per row (17 significant
+// digits, "nan" when absent); `test_cost` has one value per row.
+std::string GeneralisationCsv(const std::vector<LogRow>& rows, const std::vector<double>& test_cost);
 // Axis ticks at round values: the multiples in [lo, hi] of the smallest step
 // of the form {1, 2, 5} x 10^k not below (hi - lo) / target, e.g. [0.25,
 // 0.55] with target 5 -> step 0.1: 0.3 0.4 0.5. Empty for hi <= lo or
