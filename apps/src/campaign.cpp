@@ -5,7 +5,9 @@
 
 #include <chrono>
 #include <cmath>
+#include <cerrno>
 #include <cstdio>
+#include <cstring>
 #include <filesystem>
 #include <functional>
 #include <limits>
@@ -15,6 +17,7 @@
 #include <nlohmann/json.hpp>
 
 #include "flctune/apps/controller_file.hpp"
+#include "flctune/apps/run_directory.hpp"
 #include "campaign_internal.hpp"
 #include "flctune/base/atomic_file.hpp"
 #include "flctune/core/formats.hpp"
@@ -36,12 +39,31 @@ void Bookkeeping::Consider(const std::vector<double>& genome, double cost, doubl
   }
 }
 
+void Bookkeeping::RecordIncumbent(const std::vector<double>& genome) {
+  std::size_t k = 0;
+  while (k < incumbents.size() && incumbents[k] != genome) ++k;
+  if (k == incumbents.size()) incumbents.push_back(genome);
+  row_incumbent.push_back(static_cast<int>(k));
+}
+
+std::vector<double> IncumbentTestCosts(const CampaignConfig& c, const CampaignInputs& in,
+                                       const NavigationObjective& objective, const Bookkeeping& book) {
+  std::vector<double> per_row(book.log.size(), kNaN);
+  if (book.row_incumbent.size() != book.log.size() || book.incumbents.empty() || in.test.empty()) return per_row;
+  const std::vector<double> costs =
+      objective.AggregatedCosts(book.incumbents, in.test, NoiseSeed(c.seed, NoisePurpose::kTest));
+  for (std::size_t r = 0; r < per_row.size(); ++r) per_row[r] = costs[static_cast<std::size_t>(book.row_incumbent[r])];
+  return per_row;
+}
+
 nlohmann::json Bookkeeping::ToJson() const {
   nlohmann::json rows = nlohmann::json::array();
   for (const LogRow& r : log) {
     rows.push_back({r.generation, r.evaluations, opt::EncodeDouble(r.best), opt::EncodeDouble(r.mean),
                     opt::EncodeDouble(r.std), opt::EncodeDouble(r.validation), opt::EncodeDouble(r.elapsed_s)});
   }
+  nlohmann::json incumbents_json = nlohmann::json::array();
+  for (const std::vector<double>& g : incumbents) incumbents_json.push_back(opt::EncodeDoubles(g));
   nlohmann::json islands = nlohmann::json::array();
   for (const IslandRow& r : island_log) {
     islands.push_back({r.generation, r.island, r.evaluations, opt::EncodeDouble(r.best), opt::EncodeDouble(r.mean),
@@ -60,6 +82,8 @@ nlohmann::json Bookkeeping::ToJson() const {
           {"last_validation", opt::EncodeDouble(cache.cost)},
           {"finished", finished},
           {"log", rows},
+          {"incumbents", incumbents_json},
+          {"row_incumbent", row_incumbent},
           {"island_log", islands},
           {"migrations", migrated},
           {"champion_f", opt::EncodeDouble(champion_f)},
@@ -87,6 +111,13 @@ Bookkeeping Bookkeeping::FromJson(const nlohmann::json& j) {
     row.validation = opt::DecodeDouble(r.at(5).get<std::string>());
     row.elapsed_s = opt::DecodeDouble(r.at(6).get<std::string>());
     b.log.push_back(row);
+  }
+  if (j.contains("incumbents")) {  // absent in checkpoints written before generalisation.csv
+    for (const auto& g : j.at("incumbents")) b.incumbents.push_back(opt::DecodeDoubles(g, "incumbents"));
+    b.row_incumbent = j.at("row_incumbent").get<std::vector<int>>();
+    for (int k : b.row_incumbent) {
+      if (k < 0 || static_cast<std::size_t>(k) >= b.incumbents.size()) throw std::runtime_error("row_incumbent: bad index");
+    }
   }
   for (const auto& r : j.at("island_log")) {
     IslandRow row;
@@ -144,7 +175,41 @@ void Write(const fs::path& dir, const std::string& name, const std::string& text
   WriteFileAtomic((dir / name).string(), text);
 }
 
-fs::path PrepareRunDirectory(const CampaignConfig& config, const TuneOptions& options, nlohmann::json* checkpoint) {
+namespace {
+
+// A clear error before any work when DIR cannot be written: its parent (the
+// first that exists) is read-only, not a directory, or not writable.
+void CheckWritableParent(const fs::path& dir) {
+  std::error_code ec;
+  fs::path parent = fs::absolute(dir, ec).parent_path();
+  while (!parent.empty() && !fs::exists(parent, ec) && parent != parent.parent_path()) parent = parent.parent_path();
+  if (!fs::is_directory(parent, ec)) {
+    throw std::runtime_error(dir.string() + ": cannot create the run directory: " + parent.string() +
+                             " is not a directory");
+  }
+  if (::access(parent.c_str(), W_OK) != 0) {
+    throw std::runtime_error(dir.string() + ": cannot create the run directory in " + parent.string() + " (" +
+                             std::strerror(errno) + ")");
+  }
+}
+
+// The "NAME.tmp.PID" files a process killed inside WriteFileAtomic left
+// (nobody else writes the directory while its lock is held).
+void RemoveTemporaries(const fs::path& dir) {
+  std::error_code ec;
+  for (const auto& entry : fs::directory_iterator(dir, ec)) {
+    const std::string name = entry.path().filename().string();
+    const std::size_t at = name.rfind(".tmp.");
+    if (at == std::string::npos || at + 5 >= name.size()) continue;
+    if (name.find_first_not_of("0123456789", at + 5) != std::string::npos) continue;
+    fs::remove(entry.path(), ec);
+  }
+}
+
+}  // namespace
+
+fs::path PrepareRunDirectory(const CampaignConfig& config, const TuneOptions& options, nlohmann::json* checkpoint,
+                             RunDirectoryLock& lock) {
   if (options.out_dir.empty()) throw std::runtime_error("no run directory (--out DIR)");
   const fs::path dir = fs::path(options.out_dir);
   std::error_code ec;
@@ -153,10 +218,12 @@ fs::path PrepareRunDirectory(const CampaignConfig& config, const TuneOptions& op
     if (!fs::exists(cp, ec)) {
       throw std::runtime_error(cp.string() + ": nothing to resume (no checkpoint; run without --resume to start)");
     }
-    *checkpoint = opt::ReadCheckpoint(cp.string());
-    if (!checkpoint->is_object() || checkpoint->value("format", "") != kCheckpointFormat) {
-      throw std::runtime_error(cp.string() + ": not a flctune campaign checkpoint");
+    if (::access(dir.c_str(), W_OK) != 0) {
+      throw std::runtime_error(dir.string() + ": cannot resume in this directory (" + std::strerror(errno) + ")");
     }
+    lock.Acquire(dir.string());  // before reading: the holder may be rewriting the checkpoint
+    RemoveTemporaries(dir);
+    *checkpoint = ReadCampaignCheckpoint(cp.string());
     if (checkpoint->value("fingerprint", "") != WriteResolvedCampaign(config, false)) {
       throw std::runtime_error(cp.string() + ": the campaign differs from the one this run was started with (compare " +
                                (dir / "campaign.toml").string() + "); resume needs the same campaign and overrides");
@@ -164,20 +231,29 @@ fs::path PrepareRunDirectory(const CampaignConfig& config, const TuneOptions& op
     return dir;
   }
   if (fs::exists(dir, ec) && !(fs::is_directory(dir, ec) && fs::is_empty(dir, ec))) {
+    if (const long pid = RunDirectoryLock::Holder(dir.string())) {
+      throw std::runtime_error(dir.string() + ": in use by process " + std::to_string(pid) +
+                               " (another flctune run holds " + (dir / ".lock").string() + "); not replaced, even with --force");
+    }
     if (!options.force) {
       throw std::runtime_error(dir.string() + ": exists; use --force to replace it or --resume to continue it");
     }
   }
+  CheckWritableParent(dir);
   if (!dir.parent_path().empty()) fs::create_directories(dir.parent_path(), ec);
   const fs::path tmp = fs::path(dir.string() + ".tmp-" + std::to_string(static_cast<long>(::getpid())));
   fs::remove_all(tmp, ec);
-  if (!fs::create_directory(tmp, ec)) throw std::runtime_error(tmp.string() + ": cannot create (" + ec.message() + ")");
+  if (!fs::create_directory(tmp, ec)) {
+    throw std::runtime_error(dir.string() + ": cannot create the run directory (" + tmp.string() + ": " + ec.message() + ")");
+  }
   try {
     Write(tmp, "campaign.toml", WriteResolvedCampaign(config, true));
     if (options.parallelism == Parallelism::kIslands) fs::create_directory(tmp / "islands");
+    lock.Acquire(tmp.string());  // the lock is on the file, so it moves with the rename
     if (fs::exists(dir)) fs::remove_all(dir);
     fs::rename(tmp, dir);
   } catch (const std::exception& e) {
+    lock.Release();
     fs::remove_all(tmp, ec);
     throw std::runtime_error(dir.string() + ": cannot create the run directory: " + e.what());
   }
@@ -215,7 +291,7 @@ nlohmann::json Num(double v) {
 
 std::string ReportMarkdown(const CampaignConfig& c, const CampaignInputs& in, const TuneResult& r,
                            const std::vector<std::string>& mf_files, bool constants, int trajectories,
-                           const std::string& comparison_md) {
+                           const std::string& comparison_md, bool generalisation) {
   std::ostringstream o;
   o << "# Campaign `" << c.name << "`\n\n";
   if (!c.description.empty()) o << c.description << "\n\n";
@@ -235,6 +311,11 @@ std::string ReportMarkdown(const CampaignConfig& c, const CampaignInputs& in, co
   o << buf << "\n";
   o << "## Result on the test set (scenarios never used in tuning)\n\n" << comparison_md << "\n";
   o << "## Convergence\n\n![convergence](convergence.svg)\n\n";
+  if (generalisation) {
+    o << "Training best, validation of the incumbent and, computed at the end, the test cost of each generation's "
+         "incumbent (`generalisation.csv`): where validation and test rise while training falls, the search fits the "
+         "training scenarios only.\n\n";
+  }
   o << "## Membership functions before and after\n\n";
   for (const std::string& f : mf_files) o << "![" << f << "](" << f << ")\n\n";
   if (constants) o << "![constants](constants.svg)\n\n";
@@ -245,7 +326,9 @@ std::string ReportMarkdown(const CampaignConfig& c, const CampaignInputs& in, co
   o << "## Files\n\n"
        "- `best.fll`, `best.fis`, `best.fcl`, `best.json`: the tuned rule set (fuzzylite, MATLAB, IEC 61131-7, flctune JSON)\n"
        "- `best_genome.json`: the genes with names, exact values in `hex`\n"
-       "- `log.csv`: generation, evaluations, best, mean, std, validation of the incumbent, elapsed_s\n"
+       "- `log.csv`: generation, evaluations, best, mean, std, validation of the incumbent, elapsed_s\n";
+  if (generalisation) o << "- `generalisation.csv`: generation, best, validation, test cost of the generation's incumbent\n";
+  o << ""
        "- `comparison.md`, `comparison.json`: the test-set comparison with per-episode results\n"
        "- `checkpoint.json`: optimizer state and campaign bookkeeping (`--resume`)\n"
        "- `campaign.toml`: the campaign as resolved (every default filled in)\n";
@@ -264,6 +347,16 @@ void WriteOutputs(const CampaignConfig& c, const CampaignInputs& in, const Navig
                   std::uint64_t session_start_evals, const nlohmann::json& parallel,
                   std::chrono::steady_clock::time_point t0, TuneResult& result) {
   book.Report(result);
+  // A stop signal (SIGINT/SIGTERM) during the outputs ends the run here as
+  // interrupted: the checkpoint is already marked finished, so --resume
+  // writes every output again from it. Each file is written atomically, so
+  // none is ever half-written.
+  const auto stopped = [&] {
+    if (!options.stop || !options.stop->load()) return false;
+    result.status = TuneStatus::kInterrupted;
+    return true;
+  };
+  if (stopped()) return;
   if (options.status) options.status("writing the tuned rule set");
   const core::Engine tuned = in.codec.Decode(book.best_genome);
   const sim::PipelineOptions tuned_pipeline = in.codec.DecodePipeline(book.best_genome);
@@ -297,12 +390,19 @@ void WriteOutputs(const CampaignConfig& c, const CampaignInputs& in, const Navig
   result.comparison = Compare({{"hand-made", in.template_engine, in.template_pipeline}, {"tuned", tuned, tuned_pipeline}},
                               in.test, c.test.spec, co);
   const double compare_s = Since(tc);
+  if (stopped()) return;
   const std::string comparison_md = ComparisonMarkdown(result.comparison);
   Write(dir, "comparison.md", comparison_md);
   Write(dir, "comparison.json", ComparisonJson(result.comparison).dump(1) + "\n");
 
+  if (stopped()) return;
+  if (options.status) options.status("evaluating each generation's incumbent on the test set");
+  const std::vector<double> test_costs = IncumbentTestCosts(c, in, objective, book);
+  if (stopped()) return;
+  const bool generalisation = !book.row_incumbent.empty() && book.row_incumbent.size() == book.log.size();
+  if (generalisation) Write(dir, "generalisation.csv", GeneralisationCsv(book.log, test_costs));
   if (options.status) options.status("writing the report");
-  Write(dir, "convergence.svg", ConvergenceSvg(book.log));
+  Write(dir, "convergence.svg", ConvergenceSvg(book.log, generalisation ? test_costs : std::vector<double>{}));
   std::vector<std::string> mf_files;
   for (const core::BreakpointGroup& g : c.spec.breakpoints) {
     for (const std::string& v : g.variables) {
@@ -344,9 +444,11 @@ void WriteOutputs(const CampaignConfig& c, const CampaignInputs& in, const Navig
       Write(dir, "trajectory_" + std::to_string(k) + ".svg", TrajectorySvg(in.test[static_cast<std::size_t>(k)], traces));
     }
   }
+  if (stopped()) return;
   result.stats = objective.stats();
   result.total_s = Since(t0);
-  Write(dir, "report.md", ReportMarkdown(c, in, result, mf_files, !constant_outputs.empty(), trajectories, comparison_md));
+  Write(dir, "report.md", ReportMarkdown(c, in, result, mf_files, !constant_outputs.empty(), trajectories, comparison_md,
+                                          generalisation));
 
   nlohmann::json s;
   s["format"] = "flctune-campaign-summary";
@@ -478,6 +580,7 @@ TuneResult RunSingle(const CampaignConfig& c, const CampaignInputs& in, const Tu
       v = validate(state.best_x(), state.best_f(), rec.generation);
     }
     book.log.push_back(LogRow{rec.generation, rec.evaluations, rec.best_f, rec.mean_f, rec.std_f, v, rec.elapsed_s});
+    book.RecordIncumbent(state.best_x());
     Write(dir, "log.csv", LogCsv(book.log));
     write_checkpoint(state);
     ++session_generations;
@@ -523,8 +626,9 @@ TuneResult RunSinglePopulation(const CampaignConfig& config, const CampaignInput
   const bool distributed = options.parallelism == Parallelism::kMasterWorker && options.comm && options.comm->size() > 1;
   nlohmann::json checkpoint;  // null for a fresh run
   fs::path dir;
+  RunDirectoryLock lock;  // held until the run returns
   auto prepare = [&] {
-    dir = PrepareRunDirectory(config, options, &checkpoint);
+    dir = PrepareRunDirectory(config, options, &checkpoint, lock);
     if (!checkpoint.is_null()) CheckResumable(checkpoint, dir / "checkpoint.json", options.parallelism, 1, config.file);
   };
   const NavigationObjective objective = MakeObjective(config, inputs);
