@@ -1,4 +1,4 @@
-// `flctune study STUDY.toml --out DIR [--resume] [--force] [--threads N]`:
+// `flctune study STUDY.toml --out DIR [--resume] [--force] [--seeds 1,2] [--threads N]`:
 // campaigns x seeds, then every tuned controller against its hand-made
 // template and the reference controllers on held-out families
 // (apps/study.hpp; reference: configs/studies/README.md).
@@ -10,7 +10,9 @@
 // uninterrupted run.
 #include <cstdio>
 #include <memory>
+#include <set>
 #include <string>
+#include <vector>
 
 #include "commands.hpp"
 #include "flctune/apps/study.hpp"
@@ -26,12 +28,18 @@ struct StudyArgs {
   bool resume = false;
   bool force = false;
   int threads = -1;
+  std::vector<std::uint64_t> seeds;
   ProgressArgs progress;
 };
 
 void RunStudyCommand(const StudyArgs& a) {
   apps::StudyConfig config = apps::LoadStudy(a.study);
   if (a.threads >= 0) config.threads = a.threads;
+  if (!a.seeds.empty()) {
+    std::set<std::uint64_t> unique(a.seeds.begin(), a.seeds.end());
+    if (unique.size() != a.seeds.size()) throw CLI::ValidationError("--seeds: a seed appears twice");
+    config.seeds = a.seeds;
+  }
   apps::StudyOptions o;
   o.out_dir = a.out.empty() ? "runs/study-" + config.name : a.out;
   o.resume = a.resume;
@@ -72,6 +80,9 @@ void AddStudyCommand(CLI::App& app) {
   cmd->add_option("--out", args->out, "Study directory (default runs/study-<name>)");
   cmd->add_flag("--resume", args->resume, "Continue the study directory (finished campaigns and families are reused)");
   cmd->add_flag("--force", args->force, "Replace an existing study directory");
+  cmd->add_option("--seeds", args->seeds,
+                  "Campaign seeds instead of the file's `seeds`, e.g. --seeds 1,2 (part of what --resume checks)")
+      ->delimiter(',');
   cmd->add_option("--threads", args->threads, "OpenMP threads (0 = OpenMP default); results do not depend on it")
       ->check(CLI::NonNegativeNumber);
   AddProgressOptions(cmd, &args->progress);

@@ -202,7 +202,8 @@ nlohmann::json ReadJson(const fs::path& p) {
 }
 
 std::string Fingerprint(const StudyConfig& s) {
-  std::string f = s.text;
+  std::string f = s.text + "\n--- seeds";
+  for (std::uint64_t seed : s.seeds) f += " " + std::to_string(seed);  // --seeds may override the file's
   for (const StudyCampaign& c : s.campaigns) f += "\n--- " + c.label + "\n" + WriteResolvedCampaign(c.config, false);
   return f;
 }
