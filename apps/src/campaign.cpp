@@ -532,6 +532,7 @@ TuneResult RunSingle(const CampaignConfig& c, const CampaignInputs& in, const Tu
 
   const std::uint64_t session_start_evals = state.started() ? state.evaluations() : 0;
   int session_generations = 0;
+  std::string write_error;  // the observer's failed write, if any
   const opt::Observer observer = [&](const opt::GenerationRecord& rec) {
     double v = kNaN;
     const bool stopping = options.stop && options.stop->load();
@@ -539,8 +540,15 @@ TuneResult RunSingle(const CampaignConfig& c, const CampaignInputs& in, const Tu
       v = validate(state.best_x(), state.best_f(), rec.generation);
     }
     book.log.push_back(LogRow{rec.generation, rec.evaluations, rec.best_f, rec.mean_f, rec.std_f, v, rec.elapsed_s});
-    Write(dir, "log.csv", LogCsv(book.log));
-    write_checkpoint(state);
+    try {
+      Write(dir, "log.csv", LogCsv(book.log));
+      write_checkpoint(state);
+    } catch (const std::exception& e) {
+      // A full disk or a vanished mount: stop here and say so as it is (the
+      // previous checkpoint is intact), not as an optimizer failure.
+      write_error = e.what();
+      return opt::Decision::kStop;
+    }
     ++session_generations;
     if (options.progress) {
       options.progress(MakeProgress(c, rec.generation, rec.best_f, book.best_validation, rec.evaluations,
@@ -551,6 +559,7 @@ TuneResult RunSingle(const CampaignConfig& c, const CampaignInputs& in, const Tu
 
   if (!book.finished) result.summary = opt::Optimize(problem, state, c.optimizer, observer);
   if (distribution.search_done) distribution.search_done();  // no training evaluation follows
+  if (!write_error.empty()) throw std::runtime_error(write_error);
   if (!book.finished) {
     if (result.summary.termination == opt::Termination::kUserStop) {
       result.status = TuneStatus::kInterrupted;

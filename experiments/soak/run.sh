@@ -11,7 +11,7 @@ set -uo pipefail
 cd "$(dirname "$0")/../.."
 out=$1 every=$2
 shift 2
-cli=build/bin/flctune
+cli=${FLCTUNE_CLI:-build/bin/flctune}  # a copy, when the build tree is rebuilt meanwhile
 args=(tune configs/campaigns/quick.toml --threads 1 --progress=plain "$@")
 rm -rf "$out"
 mkdir -p "$out"

@@ -153,8 +153,10 @@ TEST(DiskFull, DuringACheckpointWriteStopsAndResumesToTheSameBytes) {
   const fs::path d = Root() / "enospc_checkpoint";
   // Two checkpoints are written, the third write fails.
   ASSERT_EQ(Tune(d, {}, Shim("checkpoint.json.tmp", 2)), 1) << Err(d);
-  EXPECT_NE(Err(d).find("No space left on device"), std::string::npos) << Err(d);
-  EXPECT_NE(Err(d).find("checkpoint.json"), std::string::npos) << Err(d);
+  EXPECT_NE(Err(d).find("flctune: " + (d / "checkpoint.json").string() + ": write failed (No space left on device)"),
+            std::string::npos)
+      << Err(d);
+  EXPECT_EQ(Err(d).find("optimizer failed"), std::string::npos) << Err(d);
   const nlohmann::json cp = apps::ReadCampaignCheckpoint((d / "checkpoint.json").string());  // intact
   EXPECT_FALSE(cp.at("campaign").at("finished").get<bool>());
   EXPECT_EQ(cp.at("campaign").at("log").size(), 2u);

@@ -5,9 +5,14 @@
 //        fresh:   DIR must not exist (or --force); DIR.tmp-<pid> is created,
 //                 campaign.toml (resolved) written into it, then it is renamed
 //                 to DIR (an old DIR is removed just before, with --force).
-//        resume:  DIR/checkpoint.json must exist and its fingerprint (the
+//        resume:  DIR/checkpoint.json must exist, pass its checksum and
+//                 decode (run_directory.hpp), and its fingerprint (the
 //                 resolved campaign without `threads`) must equal this
 //                 campaign's; the directory is kept.
+//        both:    DIR is locked for the run (DIR/.lock, run_directory.hpp):
+//                 a directory another process holds is refused with its pid,
+//                 even with --force; an output parent that cannot be written
+//                 is refused before anything else.
 //   1. validation of the template genome (the hand-made controller), once;
 //   2. opt::Optimize (memetic.hpp) on NavigationObjective (objective.hpp),
 //      the template genome seeding the initial population; after every
@@ -28,7 +33,9 @@
 //      comparison.md + comparison.json (template vs tuned on the TEST set,
 //      compare.hpp, noise NoiseSeed(seed, kTest)), plots (convergence.svg,
 //      mf_<variable>.svg, constants.svg, trajectory_<k>.svg), report.md,
-//      summary.json.
+//      summary.json. The stop flag is checked between them too: set, the
+//      run stops there as kInterrupted (each file is whole, the checkpoint
+//      says finished, and a resume writes every output again).
 //
 // Islands (TuneOptions::parallelism = kIslands, N ranks): every rank runs
 // step 2 on its island (opt::RunIsland); the observer step is collective:
