@@ -65,6 +65,9 @@ Dataset ReadFld(const std::string& text, const std::string& source_name) {
       if (fields.empty()) continue;
       std::set<std::string_view> seen;
       for (std::string_view f : fields) {
+        // "#" marks the header and comments: a name starting with it would
+        // not read back from WriteFld ("## a" is the names "#" and "a").
+        if (f.front() == '#') throw ParseError(source_name, line_number, "a column name cannot start with '#': " + Show(f));
         if (!seen.insert(f).second) throw ParseError(source_name, line_number, "duplicate column name " + Show(f));
         d.names.emplace_back(f);
       }

@@ -5,14 +5,14 @@
 # compared byte for byte, and memory is logged: VmRSS/VmHWM of the
 # uninterrupted run every 30 s (straight.mem), VmHWM of each killed segment
 # just before its kill (killed.mem).
-#   experiments/soak/run.sh OUT_DIR KILL_EVERY_S [--set key=value ...]
+#   [SOAK_CAMPAIGN=FILE] experiments/soak/run.sh OUT_DIR KILL_EVERY_S [--set key=value ...]   (default configs/campaigns/quick.toml)
 # e.g. experiments/soak/run.sh /tmp/soak 240 --set optimizer.method=ga --set budget.generations=60
 set -uo pipefail
 cd "$(dirname "$0")/../.."
 out=$1 every=$2
 shift 2
 cli=${FLCTUNE_CLI:-build/bin/flctune}  # a copy, when the build tree is rebuilt meanwhile
-args=(tune configs/campaigns/quick.toml --threads 1 --progress=plain "$@")
+args=(tune "${SOAK_CAMPAIGN:-configs/campaigns/quick.toml}" --threads 1 --progress=plain "$@")
 rm -rf "$out"
 mkdir -p "$out"
 mem() { awk '/VmRSS|VmHWM/ {printf "%s %s kB  ", $1, $2}' "/proc/$1/status" 2>/dev/null; }

@@ -24,7 +24,7 @@ struct Dataset {
 };
 
 // Parses FLD text. Throws flctune::ParseError(source_name, line, message)
-// when there is no header, a header name repeats, a row has the wrong number
+// when there is no header, a header name repeats or starts with '#', a row has the wrong number
 // of values ("expected 3 values, found 2"), or a field is not a number
 // ("expected a number, found 'abc'").
 Dataset ReadFld(const std::string& text, const std::string& source_name);
