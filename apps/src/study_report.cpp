@@ -201,7 +201,7 @@ std::string FamilySvg(const FamilyData& f) {
 // The spread over seeds: per family, each campaign's seeds as dots, its
 // template as a ring and every reference as a cross.
 std::string SpreadSvg(const StudyConfig& study, const std::vector<FamilyData>& families) {
-  const int left = 60, right = 190, top = 40, bottom = 50, h = 380;
+  const int left = 60, right = 240, top = 40, bottom = 50, h = 380;
   const int group_w = 60 * static_cast<int>(study.campaigns.size()) + 40;
   const int w = left + right + group_w * static_cast<int>(families.size());
   auto y_of = [&](double v) { return top + (1.0 - v) * (h - top - bottom); };
