@@ -29,6 +29,16 @@ using namespace study_internal;
 
 namespace study_internal {
 
+std::vector<std::string> SizedSpecs(const std::vector<std::string>& specs, int count) {
+  std::vector<std::string> out;
+  const int n = static_cast<int>(specs.size());
+  for (int k = 0; k < n; ++k) {
+    const int share = count / n + (k < count % n ? 1 : 0);
+    if (share > 0) out.push_back(SizedSpec(specs[k], share));
+  }
+  return out;
+}
+
 std::vector<sim::Scenario> LoadFamilySet(const StudyConfig& study, const StudyFamily& family,
                                          const std::vector<std::string>& specs, int count) {
   sim::LoadOptions lo;
@@ -45,11 +55,8 @@ std::vector<sim::Scenario> LoadFamilySet(const StudyConfig& study, const StudyFa
     }
     return sim::LoadScenarioSet(spec, lo);
   }
-  const int n = static_cast<int>(specs.size());
-  for (int k = 0; k < n; ++k) {
-    const int share = count / n + (k < count % n ? 1 : 0);
-    if (share == 0) continue;
-    std::vector<sim::Scenario> part = sim::LoadScenarioSet(SizedSpec(specs[k], share), lo);
+  for (const std::string& spec : SizedSpecs(specs, count)) {
+    std::vector<sim::Scenario> part = sim::LoadScenarioSet(spec, lo);
     out.insert(out.end(), std::make_move_iterator(part.begin()), std::make_move_iterator(part.end()));
   }
   return out;
@@ -452,14 +459,7 @@ StudyResult RunStudy(const StudyConfig& s, const StudyOptions& o) {
                  std::to_string(controllers.size()) + " controllers");
       data.name = f.name;
       data.specs = f.test;
-      if (f.resizable) {
-        data.specs.clear();
-        const int n = static_cast<int>(f.test.size());
-        for (int k = 0; k < n; ++k) {
-          const int share = plan.count / n + (k < plan.count % n ? 1 : 0);
-          if (share > 0) data.specs.push_back(SizedSpec(f.test[k], share));
-        }
-      }
+      if (f.resizable) data.specs = SizedSpecs(f.test, plan.count);
       data.episodes = test.size();
       data.rows = Evaluate(s, controllers, test, o, "family " + f.name);
       WriteFileAtomic(family_file.string(), FamilyToJson(data).dump() + "\n");

@@ -49,7 +49,7 @@ bool IsResizable(const std::string& spec) {
 
 std::string Stem(const std::string& path) { return fs::path(path).stem().string(); }
 
-void ReadFamily(Reader& r, StudyFamily& f, const std::string& file) {
+void ReadFamily(Reader& r, StudyFamily& f) {
   f.line = r.TableLine();
   if (!r.String("name", f.name) || f.name.empty()) r.Fail("name", "required: the family's name (e.g. \"rooms\")");
   for (char ch : f.name) {
@@ -82,7 +82,6 @@ void ReadFamily(Reader& r, StudyFamily& f, const std::string& file) {
   toml_reader::Require(r, "min_count", f.min_count >= 1, "must be >= 1", std::to_string(f.min_count));
   toml_reader::Require(r, "max_count", f.max_count >= f.min_count && f.max_count <= 100000,
                        "must be in [min_count, 100000]", std::to_string(f.max_count));
-  (void)file;
 }
 
 }  // namespace
@@ -171,7 +170,7 @@ StudyConfig LoadStudy(const std::string& path) {
   for (const toml::node& node : *families) {
     Reader t(*node.as_table(), "family", path);
     StudyFamily f;
-    ReadFamily(t, f, path);
+    ReadFamily(t, f);
     if (!family_names.insert(f.name).second) t.Fail("name", "family \"" + f.name + "\" twice");
     t.Finish();
     s.families.push_back(std::move(f));

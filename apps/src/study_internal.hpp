@@ -14,6 +14,10 @@
 
 namespace flctune::apps::study_internal {
 
+// A resizable family's generators with `count` scenarios split evenly over
+// them (the first ones get the remainder; a generator with no share is left out).
+std::vector<std::string> SizedSpecs(const std::vector<std::string>& specs, int count);
+
 // The scenarios of a family's test set with `count` scenarios (resizable:
 // split evenly over its generators, the first ones getting the remainder;
 // fixed: the set as it is, count ignored).

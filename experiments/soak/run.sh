@@ -6,7 +6,7 @@
 # uninterrupted run every 30 s (straight.mem), VmHWM of each killed segment
 # just before its kill (killed.mem).
 #   [SOAK_CAMPAIGN=FILE] experiments/soak/run.sh OUT_DIR KILL_EVERY_S [--set key=value ...]   (default configs/campaigns/quick.toml)
-# e.g. experiments/soak/run.sh /tmp/soak 240 --set optimizer.method=ga --set budget.generations=60
+# e.g. experiments/soak/run.sh runs/soak 240 --set optimizer.method=ga --set budget.generations=60
 set -uo pipefail
 cd "$(dirname "$0")/../.."
 out=$1 every=$2
