@@ -25,6 +25,7 @@ CExportResult WriteCExport(const ControllerFile& controller, const sim::RobotCon
                            const std::string& name) {
   const std::string who = controller.path.empty() ? controller.rules_path : controller.path;
   std::vector<std::string> unsupported;
+  if (controller.is_dwa()) unsupported.push_back("the DWA baseline ([dwa]: not a rule set)");
   if (!controller.pipeline.perception.identity()) {
     unsupported.push_back("the perception stage (obstacle memory or custom sectors)");
   }
