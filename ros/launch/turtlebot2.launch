@@ -12,6 +12,9 @@
   <arg name="rate_hz" default="30"/>
   <arg name="goal_tolerance_m" default="0.25"/>
   <arg name="scan_timeout_s" default="0.5"/>
+  <!-- a global planner's nav_msgs/Path, followed by a controller in guidance
+       mode "map" (e.g. move_base/NavfnROS/plan); others ignore it -->
+  <arg name="plan" default="plan"/>
 
   <node pkg="flctune_ros" type="flctune_ros_controller" name="flctune_ros_controller" output="screen">
     <param name="controller" value="$(arg controller)"/>
@@ -22,5 +25,6 @@
     <remap from="cmd_vel" to="cmd_vel_mux/input/navi"/>
     <remap from="scan" to="scan"/>
     <remap from="odom" to="odom"/>
+    <remap from="plan" to="$(arg plan)"/>
   </node>
 </launch>

@@ -5,16 +5,19 @@
 //   in   scan                   sensor_msgs/LaserScan  (depthimage_to_laserscan on a TurtleBot2)
 //        odom                   nav_msgs/Odometry
 //        move_base_simple/goal  geometry_msgs/PoseStamped, in the odometry frame
-//        plan                   nav_msgs/Path (see below)
+//        plan                   nav_msgs/Path in the odometry frame, optional: the
+//                               global path a controller with guidance mode "map"
+//                               follows (move_base's ~NavfnROS/plan, say)
 //   out  cmd_vel                geometry_msgs/Twist (cmd_vel_mux/input/navi on a TurtleBot2)
 //        flctune/status         std_msgs/String, one JSON object per output:
 //                               state, reason, sectors, fusion, carrot, goal inputs
 // Parameters: ~controller (required), ~robot (robot TOML; default TurtleBot2
 // with the Xtion in near mode), ~rate_hz (default: the sensor's rate),
 // ~goal_tolerance_m (0.25), ~scan_timeout_s (0.5).
-// A controller whose guidance mode is "map" needs the scenario's map, which
-// a robot does not have: it is refused at start-up (nav_msgs/Path input is
-// not implemented; `plan` is subscribed and logged only).
+// A controller whose guidance mode is "map" plans on the scenario's map in
+// simulation. A robot has no such map, so here it follows the latest path on
+// `plan` instead (and steers to the goal until one arrives); replanning is
+// the planner's job. Controllers of the other modes ignore `plan`.
 #include <geometry_msgs/PoseStamped.h>
 #include <geometry_msgs/Twist.h>
 #include <nav_msgs/Odometry.h>
@@ -28,6 +31,7 @@
 #include <nlohmann/json.hpp>
 #include <optional>
 #include <string>
+#include <vector>
 
 #include "flctune/apps/controller_file.hpp"
 #include "flctune/apps/sim_setup.hpp"
@@ -92,8 +96,20 @@ class ControllerNode {
     Publish(std::nullopt);  // the status acknowledges the goal (flctune_ros_sim waits for it)
   }
   void OnPlan(const nav_msgs::Path::ConstPtr& m) {
-    ROS_WARN_ONCE("a nav_msgs/Path on plan (%zu poses) is ignored: map guidance from a planner's path is not implemented",
-                  m->poses.size());
+    if (!m->header.frame_id.empty() && !odom_frame_.empty() && m->header.frame_id != odom_frame_) {
+      ROS_ERROR_THROTTLE(1.0, "refused a plan in frame '%s': plans must be in the odometry frame '%s' (no tf here)",
+                         m->header.frame_id.c_str(), odom_frame_.c_str());
+      return;
+    }
+    std::vector<flctune::sim::Vec2> points;
+    points.reserve(m->poses.size());
+    for (const auto& p : m->poses) points.push_back({p.pose.position.x, p.pose.position.y});
+    std::string error;
+    if (!core_.SetPlan(points, &error)) {
+      ROS_ERROR_THROTTLE(1.0, "refused a plan: %s", error.c_str());
+      return;
+    }
+    ROS_INFO_THROTTLE(5.0, "plan of %zu poses", points.size());
   }
 
   void Poll() {
@@ -160,8 +176,7 @@ int main(int argc, char** argv) {
     const flctune::sim::RobotConfig robot = flctune::apps::LoadRobotOrDefault(robot_path);
     const flctune::apps::ControllerFile file = flctune::apps::LoadControllerFile(controller_path);
     if (file.pipeline.guidance.mode == flctune::sim::GuidanceMode::kMap) {
-      throw std::invalid_argument(controller_path + ": guidance mode \"map\" needs the scenario's map, which the node "
-                                  "does not have; use \"goal\" or \"online\"");
+      ROS_INFO("guidance mode \"map\": following the path on %s", ros::names::resolve("plan").c_str());
     }
     flctune::ros::ControllerNodeOptions options;
     options.rate_hz = robot.sensor.rate_hz;

@@ -56,6 +56,7 @@ ControllerCore::ControllerCore(const sim::ControllerFactory& factory, const sim:
   controller_ = factory_();
   if (!controller_) throw std::invalid_argument("ControllerCore: the controller factory returned null");
   rays_m_.assign(static_cast<std::size_t>(sensor.num_rays), kNaN);
+  episode_.map_known = false;  // a robot has no scenario map: guidance mode "map" follows SetPlan's path
 }
 
 void ControllerCore::SetGoal(const sim::Vec2& goal_odom, double stamp_s) {
@@ -66,6 +67,30 @@ void ControllerCore::SetGoal(const sim::Vec2& goal_odom, double stamp_s) {
   goal_stamp_s_ = stamp_s;
   scan_used_ = true;  // act on scans from now on only
   state_ = NodeState::kDriving;
+  // A path to another goal is no path to this one; a path that ends at this
+  // goal may have come before it (plan and goal are separate topics).
+  if (!plan_.empty() && std::hypot(plan_.back().x_m - goal_odom.x_m, plan_.back().y_m - goal_odom.y_m) >
+                            options_.goal_tolerance_m) {
+    plan_.clear();
+    ++plan_version_;
+  }
+}
+
+bool ControllerCore::SetPlan(const std::vector<sim::Vec2>& points, std::string* error) {
+  for (std::size_t k = 0; k < points.size(); ++k) {
+    if (!std::isfinite(points[k].x_m) || !std::isfinite(points[k].y_m)) {
+      if (error) {
+        std::ostringstream os;
+        os << "plan pose " << k << " of " << points.size() << " is not finite (" << points[k].x_m << ", "
+           << points[k].y_m << ")";
+        *error = os.str();
+      }
+      return false;
+    }
+  }
+  plan_ = points;
+  ++plan_version_;
+  return true;
 }
 
 bool ControllerCore::SetScan(const ScanView& scan, double stamp_s, std::string* error) {
@@ -146,6 +171,9 @@ StepOutput ControllerCore::Step(double now_s) {
   sim::SetReading(reading, sensor_, &obs);
   obs.v_mps = v_mps_;
   obs.w_radps = w_radps_;
+  obs.plan_m = plan_.data();
+  obs.num_plan_points = static_cast<int>(plan_.size());
+  obs.plan_version = plan_version_;
 
   StepOutput out;
   out.command = controller_->Act(obs);

@@ -236,11 +236,18 @@ void Guidance::Begin(const EpisodeInfo& info) {
   best_remaining_s_ = 0.0;
   new_obstacle_ = false;
   prior_.reset();
+  outside_plan_ = false;
+  plan_version_ = 0;
   if (options_.mode == GuidanceMode::kGoal) return;
 
   const PlannerOptions& po = options_.planner;
   if (options_.mode == GuidanceMode::kMap) {
-    if (info.scenario == nullptr) return;  // nothing to plan on: the goal fallback
+    if (info.scenario == nullptr || !info.scenario->map_known) {  // nothing to plan on: an outside path, or the goal
+      outside_plan_ = true;
+      observed_ = CostLayer();
+      hits_.clear();
+      return;
+    }
     const Scenario& sc = *info.scenario;
     prior_ = sc.prior_maps ? sc.prior_maps->Get(sc, po) : BuildPriorMap(sc, po);
     const CostLayer& L = prior_->layer;
@@ -277,12 +284,40 @@ void Guidance::Begin(const EpisodeInfo& info) {
   first_path_.reserve(capacity);
   if (path_.found) {
     first_path_ = path_.points;
-    remaining_.assign(path_.points.size(), 0.0);
-    for (std::size_t k = path_.points.size() - 1; k-- > 0;) {
-      remaining_[k] = remaining_[k + 1] + std::hypot(path_.points[k + 1].x_m - path_.points[k].x_m,
-                                                     path_.points[k + 1].y_m - path_.points[k].y_m);
-    }
+    SetRemaining();
   }
+}
+
+void Guidance::SetRemaining() {
+  const std::vector<Vec2>& p = path_.points;
+  remaining_.assign(p.size(), 0.0);
+  if (p.empty()) return;
+  for (std::size_t k = p.size() - 1; k-- > 0;) {
+    remaining_[k] = remaining_[k + 1] + std::hypot(p[k + 1].x_m - p[k].x_m, p[k + 1].y_m - p[k].y_m);
+  }
+}
+
+void Guidance::AdoptOutsidePlan(const Observation& o) {
+  plan_version_ = o.plan_version;
+  ++plans_;
+  std::vector<Vec2>& p = path_.points;
+  p.clear();
+  for (int k = 0; o.plan_m != nullptr && k < o.num_plan_points; ++k) {
+    const Vec2 q = o.plan_m[k];
+    if (std::isfinite(q.x_m) && std::isfinite(q.y_m)) p.push_back(q);  // the node refuses such paths; never trust one
+  }
+  if (!p.empty() && std::hypot(p.back().x_m - goal_.x_m, p.back().y_m - goal_.y_m) > 1e-6) p.push_back(goal_);
+  path_.found = p.size() >= 2;
+  progress_ = 0;
+  best_remaining_m_ = std::numeric_limits<double>::infinity();
+  best_remaining_s_ = o.time_s;
+  if (!path_.found) {
+    p.clear();
+    return;
+  }
+  SetRemaining();
+  path_.length_m = remaining_[0];
+  if (first_path_.empty()) first_path_.assign(p.begin(), p.end());
 }
 
 void Guidance::ResetCell(int ix, int iy, int delta) {
@@ -338,14 +373,9 @@ void Guidance::Replan(Vec2 from, double t) {
   if (!path_.found) return;
 
   SmoothPath(*base, extra, &path_.points);
-  std::vector<Vec2>& p = path_.points;
-  remaining_.assign(p.size(), 0.0);
-  path_.length_m = 0.0;
-  for (std::size_t k = p.size() - 1; k-- > 0;) {
-    remaining_[k] = remaining_[k + 1] + std::hypot(p[k + 1].x_m - p[k].x_m, p[k + 1].y_m - p[k].y_m);
-  }
+  SetRemaining();
   path_.length_m = remaining_[0];
-  if (first_path_.empty()) first_path_.assign(p.begin(), p.end());
+  if (first_path_.empty()) first_path_.assign(path_.points.begin(), path_.points.end());
 }
 
 GuidanceOutput Guidance::Update(const Observation& o) {
@@ -356,6 +386,7 @@ GuidanceOutput Guidance::Update(const Observation& o) {
 
   const double t = o.time_s;
   const Vec2 pos{o.odom_pose.x_m, o.odom_pose.y_m};
+  if (outside_plan_ && o.plan_version != plan_version_) AdoptOutsidePlan(o);
   if (t - last_update_s_ >= options_.update_period_s - 1e-9) {
     Observe(o);
     last_update_s_ = t;
@@ -416,6 +447,7 @@ GuidanceOutput Guidance::Update(const Observation& o) {
     }
   }
   new_obstacle_ = false;
+  if (outside_plan_) need = false;  // the outside planner replans
   if (need && t - last_plan_s_ >= options_.min_replan_interval_s - 1e-9) {
     Replan(pos, t);
     if (path_.found) {

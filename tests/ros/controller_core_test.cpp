@@ -218,6 +218,44 @@ TEST(ControllerCore, AtTheGoalItStopsInStateReached) {
   ASSERT_TRUE(out && out->stepped);
 }
 
+// guidance mode "map" on a robot: the controller follows the plan topic's
+// path (guidance.hpp), a new goal elsewhere drops it, a non-finite pose is
+// refused.
+TEST(ControllerCore, AMapModeControllerFollowsThePlan) {
+  const sim::RobotConfig robot;
+  const apps::ControllerFile file = apps::LoadControllerFile(FLCTUNE_SOURCE_DIR "/configs/controllers/handmade_map.toml");
+  ASSERT_EQ(file.pipeline.guidance.mode, sim::GuidanceMode::kMap);
+  ControllerCore core(apps::MakeControllerFactory(file, robot), robot.sensor, ControllerNodeOptions{});
+  Inputs in;
+  const auto step = [&](double t) {
+    core.SetScan(in.scan, t, nullptr);
+    core.SetOdom({0.0, 0.0, 0.0}, 0.0, 0.0, t);
+    const auto out = core.Poll(t);
+    EXPECT_TRUE(out && out->stepped);
+    return out ? out->command : sim::Command{};
+  };
+  core.SetGoal({0.0, 3.0}, 0.0);
+  sim::Command c = step(0.0);
+  EXPECT_TRUE(std::isnan(c.carrot_x_m)) << "no plan yet: the goal itself";
+  const std::vector<sim::Vec2> plan = {{0.0, 0.0}, {2.0, 0.0}, {2.0, 3.0}, {0.0, 3.0}};
+  std::string error;
+  ASSERT_TRUE(core.SetPlan(plan, &error)) << error;
+  c = step(0.1);
+  EXPECT_NEAR(c.carrot_x_m, 0.8, 1e-12) << "lookahead_m = 0.8 along the path";
+  EXPECT_NEAR(c.carrot_y_m, 0.0, 1e-12);
+  EXPECT_FALSE(core.SetPlan({{0.0, 0.0}, {std::nan(""), 1.0}}, &error));
+  EXPECT_NE(error.find("pose 1 of 2"), std::string::npos) << error;
+  c = step(0.2);
+  EXPECT_NEAR(c.carrot_x_m, 0.8, 1e-12) << "the refused plan left the old one";
+  // A goal where the plan ends keeps it (the plan may come first); another drops it.
+  core.SetGoal({0.0, 3.1}, 0.25);
+  c = step(0.3);
+  EXPECT_NEAR(c.carrot_x_m, 0.8, 1e-12);
+  core.SetGoal({-3.0, 0.0}, 0.35);
+  c = step(0.4);
+  EXPECT_TRUE(std::isnan(c.carrot_x_m));
+}
+
 TEST(ControllerCore, BadOptionsAreRefused) {
   ControllerNodeOptions o;
   o.rate_hz = 0.0;

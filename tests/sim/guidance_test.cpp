@@ -205,6 +205,63 @@ TEST(Guidance, FarFromThePathItReplans) {
   EXPECT_EQ(g.plans(), 2);
 }
 
+// A robot has no scenario map (the ROS node): map mode follows the path a
+// planner gives with the observations and never plans itself.
+TEST(Guidance, MapModeWithoutAMapFollowsTheOutsidePath) {
+  Scenario s;
+  s.map_known = false;
+  s.start = {0.0, 0.0, 0.0};
+  s.goal = {4.0, 3.0};
+  Guidance g(Mode(GuidanceMode::kMap, 1.0), SensorDef{});
+  g.Begin(InfoFor(s));
+  EXPECT_TRUE(g.path().empty());
+  // No path yet: the goal fallback.
+  Observation o = At(s.start, 0.0, s.goal);
+  GuidanceOutput out = g.Update(o);
+  EXPECT_FALSE(out.has_carrot);
+  EXPECT_EQ(out.goal_distance_m, o.goal_distance_m);
+  EXPECT_EQ(out.goal_heading_rad, o.goal_heading_rad);
+  EXPECT_EQ(g.plans(), 0);
+  // An L-shaped path that stops 1 m short of the goal: extended to it.
+  const std::vector<Vec2> plan = {{0.0, 0.0}, {4.0, 0.0}, {4.0, 2.0}};
+  const auto with_plan = [&](const Pose2& p, double t) {
+    Observation q = At(p, t, s.goal);
+    q.plan_m = plan.data();
+    q.num_plan_points = static_cast<int>(plan.size());
+    q.plan_version = 7;
+    return q;
+  };
+  out = g.Update(with_plan({1.0, 0.2, 0.0}, 0.1));
+  ASSERT_TRUE(out.has_carrot);
+  EXPECT_EQ(g.plans(), 1);
+  ASSERT_EQ(g.path().size(), 4u);
+  EXPECT_EQ(g.path().back().x_m, s.goal.x_m);
+  EXPECT_EQ(g.path().back().y_m, s.goal.y_m);
+  EXPECT_NEAR(out.carrot.x_m, 2.0, 1e-12);
+  EXPECT_NEAR(out.carrot.y_m, 0.0, 1e-12);
+  EXPECT_NEAR(out.goal_distance_m, 3.0 + 2.0 + 1.0, 1e-12);
+  EXPECT_NEAR(out.goal_heading_rad, std::atan2(-0.2, 1.0), 1e-12);
+  // Round the corner: the carrot follows the path, not the straight line.
+  out = g.Update(with_plan({3.5, 0.1, 0.0}, 0.2));
+  EXPECT_NEAR(out.carrot.x_m, 4.0, 1e-12);
+  EXPECT_NEAR(out.carrot.y_m, 0.5, 1e-12);
+  // Far from the path and stuck for long: still no planning of its own.
+  out = g.Update(with_plan({0.0, 2.5, 0.0}, 30.0));
+  EXPECT_TRUE(out.has_carrot);
+  EXPECT_EQ(g.plans(), 1);
+  // An empty path (the planner has none): the goal fallback again.
+  o = At({1.0, 1.0, 0.0}, 30.1, s.goal);
+  o.plan_version = 8;
+  out = g.Update(o);
+  EXPECT_FALSE(out.has_carrot);
+  EXPECT_EQ(out.goal_distance_m, o.goal_distance_m);
+  EXPECT_EQ(g.plans(), 2);
+  // A new episode forgets the path until the next one.
+  g.Begin(InfoFor(s));
+  o = At(s.start, 0.0, s.goal);
+  EXPECT_FALSE(g.Update(o).has_carrot);
+}
+
 TEST(Guidance, MapModeDoesNotDependOnWhetherTheScenarioHasACache) {
   // The cache is derived data (scenario.hpp): an episode on a scenario
   // without one must guide exactly as on one with one.

@@ -8,6 +8,11 @@
 //   SetGoal  a goal in the odometry frame: a new episode (Begin at the next step)
 //   SetScan  a LaserScan; a malformed one is refused (scan_mapping.hpp)
 //   SetOdom  the odometry pose and the measured twist
+//   SetPlan  a planner's path in the odometry frame (nav_msgs/Path on
+//            `plan`): what a controller with guidance mode "map" follows,
+//            since the node has no map to plan on (guidance.hpp). A new
+//            goal drops a path that does not end within goal_tolerance_m
+//            of it.
 // A control step runs (Poll) when a scan not yet used is there and the
 // odometry is at least as new as it (so a scan and the odometry stamped
 // with it are used together; a scan waits at most one control period for
@@ -25,6 +30,7 @@
 //                                            state reached, zero velocity
 #pragma once
 
+#include <cstdint>
 #include <memory>
 #include <optional>
 #include <string>
@@ -71,6 +77,10 @@ class ControllerCore {
   // False (and the scan dropped, state bad_scan until a good one) when malformed; *error says why.
   bool SetScan(const ScanView& scan, double stamp_s, std::string* error);
   void SetOdom(const sim::Pose2& pose, double v_mps, double w_radps, double stamp_s);
+  // False (and the path kept as it was) when a point is not finite; *error
+  // says which. An empty path means the planner has none: the controller
+  // steers to the goal.
+  bool SetPlan(const std::vector<sim::Vec2>& points_odom, std::string* error);
 
   // The output due at time now_s, or nullopt when nothing is to be published
   // (driving, and no new scan to act on).
@@ -101,6 +111,8 @@ class ControllerCore {
   double odom_stamp_s_ = 0.0;
   sim::Pose2 odom_pose_;
   double v_mps_ = 0.0, w_radps_ = 0.0;
+  std::vector<sim::Vec2> plan_;
+  std::uint64_t plan_version_ = 0;
 };
 
 }  // namespace flctune::ros

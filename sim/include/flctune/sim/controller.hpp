@@ -16,6 +16,7 @@
 #pragma once
 
 #include <array>
+#include <cstdint>
 #include <functional>
 #include <limits>
 #include <memory>
@@ -45,6 +46,15 @@ struct Observation {
   // when invalid, rightmost first; num_rays of them. Valid during Act only.
   const double* ray_m = nullptr;
   int num_rays = 0;
+  // A path planned outside flctune (a global planner's nav_msgs/Path, the
+  // ROS node's `plan` topic), in the odometry frame, from near the robot to
+  // the goal; num_plan_points of them, valid during Act only. Guidance mode
+  // "map" follows it when the episode has no map (guidance.hpp). The
+  // episode runner never sets one. plan_version changes whenever the path
+  // does (0: no path was ever given).
+  const Vec2* plan_m = nullptr;
+  int num_plan_points = 0;
+  std::uint64_t plan_version = 0;
 };
 
 // What a controller may know of an episode before its first step. The

@@ -12,6 +12,13 @@
 //           thread (PriorMapCache). What the sensor sees is added to an
 //           observed layer on top (observe_in_map_mode), so the robot
 //           replans around people and unmapped clutter.
+//           Without a map (a robot: the ROS node's episode has no scenario
+//           map, Scenario::map_known is false) it follows a path planned
+//           outside, given with the observations (Observation::plan_m, a
+//           planner's nav_msgs/Path), and does not plan itself: replanning
+//           is that planner's job. A path that does not end at the goal is
+//           extended to it. Until the first path, and while the given path
+//           is empty, the goal fallback below.
 //   online  no prior map (the BARN rules): the observed layer alone, over a
 //           grid spanning start and goal plus online_margin_m. Unknown
 //           cells are free, so the first plan is the straight line; dead
@@ -39,7 +46,8 @@
 // the goal (mode goal) until the next plan.
 //
 // Cost per control step: O(rays * cells per ray) every update_period_s, a
-// path search on replanning only; no allocation after Begin().
+// path search on replanning only; no allocation after Begin() (an outside
+// path is copied when a new one arrives).
 #pragma once
 
 #include <memory>
@@ -126,7 +134,8 @@ class Guidance {
   GuidanceOutput Update(const Observation& o);
 
   // The current path (odometry frame), the first path of the episode, and
-  // how many times the episode planned (for renders, traces and tests).
+  // how many times the episode planned or took an outside path (for
+  // renders, traces and tests).
   const std::vector<Vec2>& path() const { return path_.points; }
   const std::vector<Vec2>& first_path() const { return first_path_; }
   int plans() const { return plans_; }
@@ -136,6 +145,8 @@ class Guidance {
  private:
   void Observe(const Observation& o);
   void Replan(Vec2 from, double t);
+  void AdoptOutsidePlan(const Observation& o);
+  void SetRemaining();  // remaining_ from path_.points
   void ResetCell(int ix, int iy, int delta);
 
   GuidanceOptions options_;
@@ -154,6 +165,8 @@ class Guidance {
   double best_remaining_m_ = 0.0, best_remaining_s_ = 0.0;
   bool new_obstacle_ = false;
   int plans_ = 0;
+  bool outside_plan_ = false;           // map mode without a map: the path comes from Observation::plan_m
+  std::uint64_t plan_version_ = 0;      // the outside path followed
 };
 
 }  // namespace flctune::sim
