@@ -7,6 +7,7 @@
 
 #include "flctune/base/atomic_file.hpp"
 #include "flctune/core/export_c.hpp"
+#include "flctune/sim/export_c_stages.hpp"
 #include "flctune/sim/fuzzy_controller.hpp"
 
 namespace flctune::apps {
@@ -24,21 +25,8 @@ std::string DefaultCName(const std::string& controller_path) {
 CExportResult WriteCExport(const ControllerFile& controller, const sim::RobotConfig& robot, const std::string& dir,
                            const std::string& name) {
   const std::string who = controller.path.empty() ? controller.rules_path : controller.path;
-  std::vector<std::string> unsupported;
-  if (controller.is_dwa()) unsupported.push_back("the DWA baseline ([dwa]: not a rule set)");
-  if (!controller.pipeline.perception.identity()) {
-    unsupported.push_back("the perception stage (obstacle memory or custom sectors)");
-  }
-  if (controller.pipeline.guidance.mode != sim::GuidanceMode::kGoal) {
-    unsupported.push_back(std::string("guidance mode \"") + sim::ToString(controller.pipeline.guidance.mode) +
-                          "\" (path planning)");
-  }
-  if (!unsupported.empty()) {
-    std::string list;
-    for (const std::string& u : unsupported) list += (list.empty() ? "" : "; ") + u;
-    throw std::invalid_argument(who + ": C export: not supported: " + list +
-                                ". The C code holds the rule set and NavigationController (NaN memory, fusion, "
-                                "limits) with goal guidance only");
+  if (controller.is_dwa()) {
+    throw std::invalid_argument(who + ": C export: not supported: the DWA baseline ([dwa]: not a rule set)");
   }
   CExportResult result;
   core::CSource source;
@@ -46,11 +34,17 @@ CExportResult WriteCExport(const ControllerFile& controller, const sim::RobotCon
     bool schema = true;
     try {
       core::NavigationSchema::Resolve(controller.rules);
-    } catch (const std::invalid_argument&) {
+    } catch (const std::invalid_argument& e) {
+      if (!controller.pipeline.identity()) {  // the stages feed NAME_command, which needs the schema
+        throw std::invalid_argument(std::string("C export: the perception and guidance stages need a navigation rule set: ") +
+                                    e.what());
+      }
       schema = false;  // not a navigation rule set: the engine alone
     }
-    source = schema ? core::ExportC(controller.rules, sim::NavigationOptionsFor(robot.robot, robot.sensor, controller.pipeline.perception), name,
-                                    controller.rules_path)
+    source = schema ? core::ExportC(controller.rules,
+                                    sim::NavigationOptionsFor(robot.robot, robot.sensor, controller.pipeline.perception),
+                                    name, controller.rules_path,
+                                    sim::PipelineCStages(controller.pipeline, robot.sensor, name))
                     : core::ExportC(controller.rules, name, controller.rules_path);
     result.has_command = schema;
   } catch (const std::invalid_argument& e) {

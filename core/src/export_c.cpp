@@ -15,14 +15,7 @@ namespace flctune::core {
 
 namespace {
 
-// A double as a C99 literal that reads back to the same bits.
-std::string Literal(double v) {
-  if (std::isnan(v)) return "NAN";
-  if (std::isinf(v)) return v > 0 ? "HUGE_VAL" : "(-HUGE_VAL)";
-  char buf[64];
-  std::snprintf(buf, sizeof buf, "%a", v);
-  return v < 0 || std::signbit(v) ? std::string("(") + buf + ")" : std::string(buf);
-}
+std::string Literal(double v) { return CLiteral(v); }
 
 // For comments: a short decimal.
 std::string Short(double v) {
@@ -72,6 +65,7 @@ struct CSourceWriter {
   const NavigationController* nav;  // null: the engine alone
   std::string name;
   std::string origin;
+  CStageCode stages;                // with nav only
 
   std::vector<std::string> enabled_block_names() const {
     std::vector<std::string> names;
@@ -224,7 +218,9 @@ struct CSourceWriter {
       << " *   3. The engine (extra inputs NaN).\n"
       << " *   4. x = clamp(fusion, 0, 1) (NaN: 0); v = x tracking_v + (1 - x) avoid_v, likewise w (a NaN\n"
       << " *      output counts as 0); |v| <= " << Short(o.max_speed_mps) << " m/s, |w| <= " << Short(o.max_turn_rate_radps) << " rad/s.\n"
-      << " * Perception (obstacle memory) and guidance stages are not part of this code. */\n"
+      << (stages.doc.empty() ? " * Perception (obstacle memory) and guidance stages are not part of this code. */\n"
+                             : " * In front of it, in this order:\n" + stages.doc + " */\n")
+      << stages.declarations
       << "typedef struct {\n"
       << "  double goal_distance_m;     /* >= 0; non-finite: 0 (stop) */\n"
       << "  double goal_heading_rad;    /* + = goal to the left; non-finite: 0 */\n"
@@ -232,13 +228,16 @@ struct CSourceWriter {
       << "  double sector_center_m;\n"
       << "  double sector_right_m;\n"
       << "  double obstacle_distance_m; /* min depth over the field of view; NaN = invalid */\n"
+      << stages.observation_fields
       << "} " << name << "_observation;\n\n"
-      << "/* Per-episode state: the sensor memory and the engine's memory. */\n"
+      << "/* Per-episode state: the sensor memory and the engine's memory" << (stages.state_fields.empty() ? "" : ", and the stages'")
+      << ". */\n"
       << "typedef struct {\n"
       << "  double last_valid_m[4];  /* left, center, right, obstacle_distance; NaN: none yet */\n"
       << "  double age_s[4];         /* since the last valid reading */\n"
       << "  double resolved_m[4];    /* the sensor inputs after the NaN policy at the last step */\n"
       << "  " << name << "_engine_state engine;\n"
+      << stages.state_fields
       << "} " << name << "_state;\n\n"
       << "/* A new episode. Call before the first " << name << "_command. */\n"
       << "void " << name << "_reset(" << name << "_state* state);\n\n"
@@ -347,7 +346,7 @@ struct CSourceWriter {
     std::ostringstream c;
     c << "\nvoid " << name << "_reset(" << name << "_state* state) {\n  int k;\n  for (k = 0; k < 4; ++k) {\n"
       << "    state->last_valid_m[k] = NAN;\n    state->age_s[k] = HUGE_VAL;\n    state->resolved_m[k] = NAN;\n  }\n  "
-      << name << "_engine_reset(&state->engine);\n}\n\n";
+      << name << "_engine_reset(&state->engine);\n" << stages.reset << "}\n\n";
     c << "static double resolve_sensor(" << name << "_state* state, double reading, int k) {\n"
       << "  int recent, was_near;\n"
       << "  if (!isnan(reading)) {\n    state->last_valid_m[k] = reading;\n    state->age_s[k] = 0.0;\n    return reading;\n  }\n"
@@ -359,7 +358,10 @@ struct CSourceWriter {
     c << "static double std_min(double a, double b) { return b < a ? b : a; }\n"
       << "static double std_max(double a, double b) { return a < b ? b : a; }\n"
       << "static double zero_if_nan(double x) { return isnan(x) ? 0.0 : x; }\n\n";
-    c << "void " << name << "_command(" << name << "_state* state, const " << name << "_observation* observation, double* v,\n"
+    const bool staged = !stages.step.empty();
+    if (staged) c << stages.functions;
+    c << (staged ? "static void navigate(" : "void " + name + "_command(") << name << "_state* state, const " << name
+      << "_observation* observation, double* v,\n"
       << "    double* w) {\n"
       << "  double x[" << std::max(1, ce.input_count()) << "], y[" << std::max(1, ce.output_count()) << "];\n"
       << "  double left, center, right, own, obstacle, distance, heading, fusion, vv, ww;\n  int i;\n"
@@ -389,9 +391,22 @@ struct CSourceWriter {
       << "  ww = fusion * zero_if_nan(y[" << s.tracking_w << "]) + (1.0 - fusion) * zero_if_nan(y[" << s.avoid_w << "]);\n"
       << "  *v = std_min(" << Literal(o.max_speed_mps) << ", std_max(-" << Literal(o.max_speed_mps) << ", vv));\n"
       << "  *w = std_min(" << Literal(o.max_turn_rate_radps) << ", std_max(-" << Literal(o.max_turn_rate_radps) << ", ww));\n}\n";
+    if (staged) {
+      c << "\nvoid " << name << "_command(" << name << "_state* state, const " << name << "_observation* observation, double* v,\n"
+        << "    double* w) {\n  " << name << "_observation in = *observation;\n" << stages.step
+        << "  navigate(state, &in, v, w);\n}\n";
+    }
     return c.str();
   }
 };
+
+std::string CLiteral(double v) {
+  if (std::isnan(v)) return "NAN";
+  if (std::isinf(v)) return v > 0 ? "HUGE_VAL" : "(-HUGE_VAL)";
+  char buf[64];
+  std::snprintf(buf, sizeof buf, "%a", v);
+  return v < 0 || std::signbit(v) ? std::string("(") + buf + ")" : std::string(buf);
+}
 
 bool IsCIdentifier(const std::string& name) {
   if (name.empty() || name.size() > 64 || (name[0] >= '0' && name[0] <= '9')) return false;
@@ -401,12 +416,12 @@ bool IsCIdentifier(const std::string& name) {
 namespace {
 
 CSource Write(const Engine& engine, const CompiledEngine& ce, const NavigationController* nav, const std::string& name,
-              const std::string& origin) {
+              const std::string& origin, const CStageCode& stages = {}) {
   if (!IsCIdentifier(name)) {
     throw std::invalid_argument("C export: the name '" + name +
                                 "' is not a C identifier (letters, digits and _, not starting with a digit, at most 64)");
   }
-  CSourceWriter w{engine, ce, nav, name, origin};
+  CSourceWriter w{engine, ce, nav, name, origin, stages};
   w.CheckSupported();
   return CSource{w.Header(), w.Source()};
 }
@@ -419,9 +434,9 @@ CSource ExportC(const Engine& engine, const std::string& name, const std::string
 }
 
 CSource ExportC(const Engine& engine, const NavigationOptions& options, const std::string& name,
-                const std::string& origin) {
+                const std::string& origin, const CStageCode& stages) {
   const NavigationController nav(engine, options);
-  return Write(engine, nav.engine(), &nav, name, origin);
+  return Write(engine, nav.engine(), &nav, name, origin, stages);
 }
 
 }  // namespace flctune::core

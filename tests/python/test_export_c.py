@@ -14,7 +14,12 @@ pytestmark = pytest.mark.skipif(CC is None, reason="no C compiler (cc) on PATH")
 STRICT = ["-std=c99", "-Wall", "-Wextra", "-Werror", "-pedantic"]
 DRIVER = os.path.join(os.path.dirname(__file__), "c_driver.c")
 # What the exported code may call: <math.h> only.
-MATH = {"exp", "pow", "fabs", "remainder", "atan", "cos", "sqrt", "log"}
+MATH = {"exp", "pow", "fabs", "remainder", "atan", "atan2", "cos", "sin", "sqrt", "log", "floor", "hypot", "fmod"}
+# ... and what the compiler itself may call: gcc -O2 joins cos(a) and sin(a)
+# into glibc's sincos (the same doubles), and turns the state's fill loops
+# and struct copies into memset/memcpy, which every C environment, a
+# freestanding one included, provides. No allocation either way.
+MATH |= {"sincos", "memset", "memcpy"}
 
 
 def build(tmp_path, controller, name, command=True):
@@ -133,13 +138,23 @@ def test_heap_trap_fires(tmp_path):
     assert r.returncode != 0 and "heap use inside the controller" in r.stderr
 
 
+def test_pipeline_stages_compile_strictly_and_call_only_math(tmp_path):
+    """The perception and guidance stages (sim/export_c_stages.hpp) are C99 with
+    <math.h> only; that they compute what the C++ computes is tests/c_export."""
+    for controller in ("handmade_memory", "handmade_map", "handmade_online"):
+        path = os.path.join(SOURCE, "configs", "controllers", controller + ".toml")
+        build(tmp_path / controller, path, controller, command=False)
+        header = (tmp_path / controller / "c" / f"{controller}.h").read_text()
+        assert "In front of it, in this order:" in header
+        assert ("plan_xy" in header) == (controller != "handmade_memory")
+        assert "ray_m" in header
+
+
 def test_unsupported_stages_and_engines_are_refused(tmp_path):
-    for controller, what in [("handmade_memory.toml", "perception stage"), ("handmade_map.toml", 'guidance mode "map"'),
-                             ("handmade_online.toml", 'guidance mode "online"')]:
-        path = os.path.join(SOURCE, "configs", "controllers", controller)
-        r = cli("export", path, "--format", "c", "-o", str(tmp_path / "x"), check=False)
-        assert r.returncode == 1 and "C export" in r.stderr and what in r.stderr, r.stderr
-        assert not (tmp_path / "x").exists()
+    r = cli("export", os.path.join(SOURCE, "configs", "controllers", "dwa.toml"), "--format", "c", "-o",
+            str(tmp_path / "x"), check=False)
+    assert r.returncode == 1 and "C export" in r.stderr and "DWA" in r.stderr, r.stderr
+    assert not (tmp_path / "x").exists()
     mamdani = "/usr/share/doc/fuzzylite/examples/mamdani/SimpleDimmer.fll"
     if os.path.exists(mamdani):
         r = cli("export", mamdani, "--format", "c", "-o", str(tmp_path / "y"), check=False)

@@ -5,10 +5,11 @@
 // What is exported: the rule set (NAME_infer, NAME_infer_r) and, when the
 // rule set has the navigation schema, NAME_command: the NaN policy, fusion
 // and limits of core::NavigationController with the NavigationOptions of
-// the robot (sim::NavigationOptionsFor). Not supported, refused with a
-// message naming the stage: a perception stage (obstacle memory, custom
-// sectors) and guidance other than "goal" (map/online path planning); the
-// C code would have to carry the memory grid and the A* planner.
+// the robot (sim::NavigationOptionsFor), after the controller's perception
+// and guidance stages (sim/export_c_stages.hpp: the obstacle memory and
+// custom sectors bit for bit; guidance follows a path given with each
+// observation, the C code does not plan). Refused with a message: the DWA
+// baseline, and stages on a rule set without the navigation schema.
 #pragma once
 
 #include <string>

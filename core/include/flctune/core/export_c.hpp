@@ -15,7 +15,8 @@
 //   NAME_command(NAME_state*, const NAME_observation*, double* v, double* w)
 //       the navigation step of core::NavigationController (navigation.hpp):
 //       the NaN policy with its blind-spot memory, goal-input guards,
-//       the engine, fusion and the command limits.
+//       the engine, fusion and the command limits; after the stages in
+//       front of it when the controller has them (CStageCode).
 //
 // Supported (the compiled evaluator's zero-order Takagi-Sugeno path, which
 // the paper's controllers and every campaign template use): rule blocks with
@@ -40,6 +41,10 @@ struct CSource {
   std::string source;  // NAME.c (includes "NAME.h" and <math.h>)
 };
 
+// A double as a C99 literal that reads back to the same bits: hexadecimal
+// ("0x1.8p+1"), negative ones in parentheses, NAN, HUGE_VAL, (-HUGE_VAL).
+std::string CLiteral(double value);
+
 // True when `name` is a C identifier (letters, digits, _; not starting with
 // a digit) of at most 64 characters.
 bool IsCIdentifier(const std::string& name);
@@ -49,9 +54,30 @@ bool IsCIdentifier(const std::string& name);
 // for an invalid engine, a bad name, or what the export does not support.
 CSource ExportC(const Engine& engine, const std::string& name, const std::string& origin);
 
+// C code of stages that run in front of the navigation step (the
+// simulator's perception and guidance: sim/export_c_stages.hpp writes it).
+// Core splices the text in and knows nothing of what it does. Every member
+// may be empty; all empty: NAME_command is the navigation step alone.
+struct CStageCode {
+  std::string doc;                 // the header's description of the stages (a comment's lines, " * ...\n")
+  std::string declarations;        // header: macros and types, before NAME_observation
+  std::string observation_fields;  // header: more members of NAME_observation ("  double time_s; ...\n")
+  std::string state_fields;        // header: more members of NAME_state
+  std::string functions;           // source: static functions, before NAME_command
+  std::string reset;               // source: statements of NAME_reset (`state` in scope)
+  // source: statements at the start of NAME_command, with `state`, the
+  // caller's `observation` and `in`, a copy of it whose sector and goal
+  // fields they may rewrite; the navigation step then runs on `in`.
+  std::string step;
+
+  bool empty() const { return doc.empty() && declarations.empty() && observation_fields.empty() &&
+                              state_fields.empty() && functions.empty() && reset.empty() && step.empty(); }
+};
+
 // The engine plus NAME_command for `options` (the navigation schema is
-// required: NavigationSchema::Resolve's message otherwise).
+// required: NavigationSchema::Resolve's message otherwise), with `stages`
+// run in front of the navigation step.
 CSource ExportC(const Engine& engine, const NavigationOptions& options, const std::string& name,
-                const std::string& origin);
+                const std::string& origin, const CStageCode& stages = {});
 
 }  // namespace flctune::core
