@@ -8,6 +8,7 @@
 #include <stdexcept>
 
 #include "flctune/core/formats.hpp"
+#include "flctune/sim/dwa.hpp"
 #include "flctune/sim/fuzzy_controller.hpp"
 #include "flctune/base/toml_reader.hpp"
 
@@ -109,6 +110,49 @@ int ReadGuidance(Reader& root, const std::string& file, sim::GuidanceOptions& o)
   return mode_line ? mode_line : r.TableLine();
 }
 
+// [dwa]: every key of sim::DwaOptions under its own name (read and written
+// from this one list).
+struct DwaDoubleKey {
+  const char* key;
+  double sim::DwaOptions::*field;
+};
+constexpr DwaDoubleKey kDwaDoubles[] = {
+    {"sim_time_s", &sim::DwaOptions::sim_time_s},
+    {"sim_period_s", &sim::DwaOptions::sim_period_s},
+    {"sim_granularity_m", &sim::DwaOptions::sim_granularity_m},
+    {"angular_sim_granularity_rad", &sim::DwaOptions::angular_sim_granularity_rad},
+    {"min_trans_vel_mps", &sim::DwaOptions::min_trans_vel_mps},
+    {"min_rot_vel_radps", &sim::DwaOptions::min_rot_vel_radps},
+    {"path_distance_bias", &sim::DwaOptions::path_distance_bias},
+    {"goal_distance_bias", &sim::DwaOptions::goal_distance_bias},
+    {"occdist_scale", &sim::DwaOptions::occdist_scale},
+    {"forward_point_distance_m", &sim::DwaOptions::forward_point_distance_m},
+    {"xy_goal_tolerance_m", &sim::DwaOptions::xy_goal_tolerance_m},
+    {"footprint_padding_m", &sim::DwaOptions::footprint_padding_m},
+    {"costmap_resolution_m", &sim::DwaOptions::costmap_resolution_m},
+    {"inflation_radius_m", &sim::DwaOptions::inflation_radius_m},
+    {"cost_scaling_factor", &sim::DwaOptions::cost_scaling_factor},
+    {"local_costmap_m", &sim::DwaOptions::local_costmap_m},
+    {"rotate_after_s", &sim::DwaOptions::rotate_after_s},
+    {"rotate_vel_radps", &sim::DwaOptions::rotate_vel_radps},
+};
+struct DwaIntKey {
+  const char* key;
+  int sim::DwaOptions::*field;
+};
+constexpr DwaIntKey kDwaInts[] = {{"vx_samples", &sim::DwaOptions::vx_samples},
+                                  {"vth_samples", &sim::DwaOptions::vth_samples}};
+
+sim::DwaOptions ReadDwa(const toml::table& t, const std::string& file) {
+  sim::DwaOptions o;
+  Reader r(t, "dwa", file);
+  for (const DwaDoubleKey& k : kDwaDoubles) r.Double(k.key, o.*k.field);
+  for (const DwaIntKey& k : kDwaInts) r.Int(k.key, o.*k.field);
+  if (auto e = sim::Validate(o)) r.Fail(FieldOf(*e), *e);
+  r.Finish();
+  return o;
+}
+
 }  // namespace
 
 bool IsControllerToml(const std::string& path) { return fs::path(path).extension() == ".toml"; }
@@ -125,23 +169,34 @@ ControllerFile ParseControllerToml(const std::string& text, const std::string& f
   Reader r(root, "", file);
   r.String("description", c.description);
   std::string rules;
-  if (!r.String("rules", rules)) {
-    throw ParseError(file, 1, "rules: missing (the rule set this controller runs, e.g. \"paper_handmade.fll\")");
-  }
-  fs::path p(rules);
-  if (p.is_relative()) p = fs::path(file).parent_path() / p;
-  c.rules_path = p.lexically_normal().string();
-  if (c.rules_path == c.path) r.Fail("rules", "names the controller file itself");
-  if (IsControllerToml(c.rules_path)) r.Fail("rules", "must be a rule set (.fll, .fis, .fcl, .json), not a controller TOML");
-  std::error_code ec;
-  if (!fs::is_regular_file(c.rules_path, ec)) r.Fail("rules", "rule set file '" + c.rules_path + "' does not exist");
-  try {
-    c.rules = core::ReadRuleSetFile(c.rules_path);
-  } catch (const std::exception& e) {
-    r.Fail("rules", e.what());
+  const bool has_rules = r.String("rules", rules);
+  if (const toml::table* dwa = r.Table("dwa")) {
+    if (has_rules) r.Fail("rules", "a DWA controller ([dwa]) has no rule set; remove `rules` or `[dwa]`");
+    c.dwa = ReadDwa(*dwa, file);
+    c.dwa_line = r.Line("dwa");
+  } else if (!has_rules) {
+    throw ParseError(file, 1, "rules: missing (the rule set this controller runs, e.g. \"paper_handmade.fll\"; "
+                              "or a [dwa] table for the DWA baseline)");
+  } else {
+    fs::path p(rules);
+    if (p.is_relative()) p = fs::path(file).parent_path() / p;
+    c.rules_path = p.lexically_normal().string();
+    if (c.rules_path == c.path) r.Fail("rules", "names the controller file itself");
+    if (IsControllerToml(c.rules_path)) r.Fail("rules", "must be a rule set (.fll, .fis, .fcl, .json), not a controller TOML");
+    std::error_code ec;
+    if (!fs::is_regular_file(c.rules_path, ec)) r.Fail("rules", "rule set file '" + c.rules_path + "' does not exist");
+    try {
+      c.rules = core::ReadRuleSetFile(c.rules_path);
+    } catch (const std::exception& e) {
+      r.Fail("rules", e.what());
+    }
   }
   ReadPerception(r, file, c.pipeline.perception);
   c.mode_line = ReadGuidance(r, file, c.pipeline.guidance);
+  if (c.dwa && !(c.pipeline.perception.memory_s > 0.0)) {
+    throw ParseError(file, c.dwa_line,
+                     "dwa: the DWA builds its costmap from the obstacle memory: [perception] memory_s must be > 0");
+  }
   r.Finish();
   return c;
 }
@@ -156,14 +211,21 @@ ControllerFile LoadControllerFile(const std::string& path) {
 }
 
 std::string WriteControllerToml(const std::string& description, const std::string& rules_ref,
-                                const sim::PipelineOptions& pipeline) {
+                                const sim::PipelineOptions& pipeline, const std::optional<sim::DwaOptions>& dwa) {
   const sim::PerceptionOptions& p = pipeline.perception;
   const sim::GuidanceOptions& g = pipeline.guidance;
   std::ostringstream o;
   o << "# A flctune controller (apps/include/flctune/apps/controller_file.hpp): a rule set\n"
-       "# and the navigation pipeline around it. Every key is written.\n";
+       "# (or the DWA baseline) and the navigation pipeline around it. Every key is written.\n";
   o << "description = " << Quote(description) << "\n";
-  o << "rules = " << Quote(rules_ref) << "\n\n[perception]\n";
+  if (dwa) {
+    o << "\n[dwa]\n";
+    for (const DwaDoubleKey& k : kDwaDoubles) o << k.key << " = " << F((*dwa).*k.field) << "\n";
+    for (const DwaIntKey& k : kDwaInts) o << k.key << " = " << (*dwa).*k.field << "\n";
+  } else {
+    o << "rules = " << Quote(rules_ref) << "\n";
+  }
+  o << "\n[perception]\n";
   o << "memory_s = " << F(p.memory_s) << "\nmemory_range_m = " << F(p.memory_range_m)
     << "\nmemory_cell_m = " << F(p.memory_cell_m) << "\nclear_margin_m = " << F(p.clear_margin_m)
     << "\nclear_width_m = " << F(p.clear_width_m) << "\nclear_nan_beyond_m = " << F(p.clear_nan_beyond_m)
@@ -195,8 +257,14 @@ sim::ControllerFactory MakeControllerFactory(std::shared_ptr<const core::Navigat
                                   sensor);
 }
 
+sim::ControllerFactory MakeDwaControllerFactory(const sim::DwaOptions& dwa, const sim::PipelineOptions& pipeline,
+                                                const sim::RobotDef& robot, const sim::SensorDef& sensor) {
+  return sim::MakeDwaFactory(dwa, PipelineForRobot(pipeline, robot), robot, sensor);
+}
+
 std::shared_ptr<const core::NavigationController> MakeNavigationController(const ControllerFile& c,
                                                                           const sim::RobotConfig& robot) {
+  if (c.dwa) throw std::invalid_argument(c.path + ": a DWA controller ([dwa]) has no rule set");
   try {
     return std::make_shared<const core::NavigationController>(
         c.rules, sim::NavigationOptionsFor(robot.robot, robot.sensor, c.pipeline.perception));
@@ -206,6 +274,13 @@ std::shared_ptr<const core::NavigationController> MakeNavigationController(const
 }
 
 sim::ControllerFactory MakeControllerFactory(const ControllerFile& c, const sim::RobotConfig& robot) {
+  if (c.dwa) {
+    try {
+      return MakeDwaControllerFactory(*c.dwa, c.pipeline, robot.robot, robot.sensor);
+    } catch (const std::invalid_argument& e) {
+      throw std::invalid_argument(c.path + ": " + e.what());
+    }
+  }
   return MakeControllerFactory(MakeNavigationController(c, robot), c.pipeline, robot.robot, robot.sensor);
 }
 

@@ -144,13 +144,28 @@ std::string LogCsv(const std::vector<LogRow>& rows) {
   return o.str();
 }
 
-std::string ConvergenceSvg(const std::vector<LogRow>& rows) {
+std::string GeneralisationCsv(const std::vector<LogRow>& rows, const std::vector<double>& test_cost) {
+  if (test_cost.size() != rows.size()) throw std::invalid_argument("GeneralisationCsv: one test cost per row");
+  std::ostringstream o;
+  o << "generation,best,validation,test_cost\n";
+  for (std::size_t k = 0; k < rows.size(); ++k) {
+    o << rows[k].generation << "," << G(rows[k].best) << "," << G(rows[k].validation) << "," << G(test_cost[k]) << "\n";
+  }
+  return o.str();
+}
+
+std::string ConvergenceSvg(const std::vector<LogRow>& rows, const std::vector<double>& test_cost) {
+  if (!test_cost.empty() && test_cost.size() != rows.size()) {
+    throw std::invalid_argument("ConvergenceSvg: one test cost per row");
+  }
   Frame f;
   f.w = 820;
   f.right = 200;  // the legend
   double lo = std::numeric_limits<double>::infinity(), hi = -lo;
-  for (const LogRow& r : rows) {
-    for (double v : {r.best, r.mean, r.validation}) {
+  for (std::size_t k = 0; k < rows.size(); ++k) {
+    const LogRow& r = rows[k];
+    const double t = test_cost.empty() ? std::numeric_limits<double>::quiet_NaN() : test_cost[k];
+    for (double v : {r.best, r.mean, r.validation, t}) {
       if (std::isfinite(v)) lo = std::min(lo, v), hi = std::max(hi, v);
     }
   }
@@ -160,19 +175,27 @@ std::string ConvergenceSvg(const std::vector<LogRow>& rows) {
   f.x1 = rows.empty() ? 1 : std::max(1, rows.back().generation);
   f.y0 = lo - 0.05 * (hi - lo);
   f.y1 = hi + 0.05 * (hi - lo);
-  std::vector<std::pair<double, double>> best, mean, val;
-  for (const LogRow& r : rows) {
+  std::vector<std::pair<double, double>> best, mean, val, test;
+  for (std::size_t k = 0; k < rows.size(); ++k) {
+    const LogRow& r = rows[k];
     if (std::isfinite(r.best)) best.emplace_back(r.generation, r.best);
     if (std::isfinite(r.mean)) mean.emplace_back(r.generation, r.mean);
     if (std::isfinite(r.validation)) val.emplace_back(r.generation, r.validation);
+    if (!test_cost.empty() && std::isfinite(test_cost[k])) test.emplace_back(r.generation, test_cost[k]);
   }
   std::string s = Header(f.w, f.h) + Axes(f, "Convergence", "generation", "cost");
   s += Polyline(f, mean, "#999", "stroke-dasharray=\"4 3\"");
   s += Polyline(f, best, kPalette[0]);
   s += Polyline(f, val, kPalette[1]);
-  s += Legend(f, {{"training best so far", "stroke=\"#1f77b4\""},
-                  {"population mean", "stroke=\"#999\" stroke-dasharray=\"4 3\""},
-                  {"validation of incumbent", "stroke=\"#d62728\""}});
+  std::vector<std::pair<std::string, std::string>> legend = {
+      {"training best so far", "stroke=\"#1f77b4\""},
+      {"population mean", "stroke=\"#999\" stroke-dasharray=\"4 3\""},
+      {"validation of incumbent", "stroke=\"#d62728\""}};
+  if (!test.empty()) {
+    s += Polyline(f, test, kPalette[2]);
+    legend.emplace_back("test of incumbent (at the end)", std::string("stroke=\"") + kPalette[2] + "\"");
+  }
+  s += Legend(f, legend);
   return s + "</svg>\n";
 }
 
@@ -308,6 +331,40 @@ std::string TrajectorySvg(const sim::Scenario& sc, const std::vector<TrajectoryT
     o << "<text x=\"" << N(lx) << "\" y=\"32\" fill=\"" << t.color << "\">" << Escape(buf) << "</text>\n";
     lx += (W - 20) / static_cast<double>(traces.size());
   }
+  return o.str() + "</svg>\n";
+}
+
+std::string FrontSvg(const std::vector<std::vector<double>>& members, const std::vector<double>& handmade,
+                     const std::string& x_label, const std::string& y_label) {
+  Frame f;
+  f.w = 700;
+  f.right = 160;  // the legend
+  double x0 = std::numeric_limits<double>::infinity(), x1 = -x0, y0 = x0, y1 = -x0;
+  auto extend = [&](const std::vector<double>& p) {
+    if (p.size() < 2 || !std::isfinite(p[0]) || !std::isfinite(p[1])) return;
+    x0 = std::min(x0, p[0]), x1 = std::max(x1, p[0]), y0 = std::min(y0, p[1]), y1 = std::max(y1, p[1]);
+  };
+  for (const auto& m : members) extend(m);
+  extend(handmade);
+  if (!std::isfinite(x0)) x0 = 0, x1 = 1, y0 = 0, y1 = 1;
+  const double dx = x1 > x0 ? x1 - x0 : 1.0, dy = y1 > y0 ? y1 - y0 : 1.0;
+  f.x0 = x0 - 0.08 * dx, f.x1 = x1 + 0.08 * dx, f.y0 = y0 - 0.08 * dy, f.y1 = y1 + 0.08 * dy;
+  std::ostringstream o;
+  o << Header(f.w, f.h) << Axes(f, "Front on the test set (hand-made marked)", x_label, y_label);
+  for (std::size_t k = 0; k < members.size(); ++k) {
+    const auto& m = members[k];
+    if (m.size() < 2 || !std::isfinite(m[0]) || !std::isfinite(m[1])) continue;
+    o << "<circle cx=\"" << N(f.X(m[0])) << "\" cy=\"" << N(f.Y(m[1])) << "\" r=\"4\" fill=\"" << kPalette[0]
+      << "\"/>\n<text x=\"" << N(f.X(m[0]) + 6) << "\" y=\"" << N(f.Y(m[1]) - 4) << "\" font-size=\"10\">" << k
+      << "</text>\n";
+  }
+  if (handmade.size() >= 2 && std::isfinite(handmade[0]) && std::isfinite(handmade[1])) {
+    const double hx = f.X(handmade[0]), hy = f.Y(handmade[1]);
+    o << "<path d=\"M" << N(hx - 6) << " " << N(hy - 6) << " L" << N(hx + 6) << " " << N(hy + 6) << " M" << N(hx - 6)
+      << " " << N(hy + 6) << " L" << N(hx + 6) << " " << N(hy - 6) << "\" stroke=\"" << kPalette[1]
+      << "\" stroke-width=\"2.5\"/>\n";
+  }
+  o << Legend(f, {{"front member k", "stroke=\"#1f77b4\""}, {"hand-made", "stroke=\"#d62728\""}});
   return o.str() + "</svg>\n";
 }
 

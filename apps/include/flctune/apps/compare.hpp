@@ -23,6 +23,7 @@
 
 #include <cstdint>
 #include <functional>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -31,6 +32,7 @@
 #include "flctune/apps/campaign_config.hpp"
 #include "flctune/apps/statistics.hpp"
 #include "flctune/core/engine.hpp"
+#include "flctune/sim/dwa.hpp"
 #include "flctune/sim/episode.hpp"
 #include "flctune/sim/pipeline.hpp"
 
@@ -40,6 +42,7 @@ struct CompareEntry {
   std::string label;    // e.g. the file name; unique labels read best
   core::Engine engine;  // a navigation-schema engine
   sim::PipelineOptions pipeline;  // the navigation pipeline around it (default: none)
+  std::optional<sim::DwaOptions> dwa = std::nullopt;  // set: the DWA baseline (engine unused)
 };
 
 struct CompareOptions {
@@ -79,6 +82,13 @@ struct PairedTest {
   double cliffs_delta = 0.0;            // of A's costs over B's; > 0: A costlier
   std::string verdict;                  // "B better", "B worse", "no significant difference"
   bool second_better = false;
+  // Power of this comparison for the success difference it observed (d =
+  // B's rate - A's, discordance pd = discordant pairs / n): the episodes
+  // McNemar needs to detect d at 80% power and level alpha
+  // (McNemarSampleSize), 0 when d = 0. When it exceeds the episodes run,
+  // the report warns: the set is too small for the difference it reports.
+  long episodes_needed = 0;
+  double power_at_observed = 0.0;  // McNemarPower(n, pd, d, alpha); 0 when d = 0
 };
 
 struct Comparison {
