@@ -12,12 +12,12 @@
 #include "flctune/apps/study.hpp"
 #include "flctune/sim/scenario_set.hpp"
 #include "study_internal.hpp"
-#include "toml_reader.hpp"
+#include "flctune/base/toml_reader.hpp"
 
 namespace flctune::apps {
 
 namespace fs = std::filesystem;
-using toml_reader::Reader;
+using base::toml_reader::Reader;
 
 std::string SizedSpec(const std::string& spec, int count) {
   const std::size_t colon = spec.find(':');
@@ -79,8 +79,8 @@ void ReadFamily(Reader& r, StudyFamily& f) {
   }
   r.Int("min_count", f.min_count);
   r.Int("max_count", f.max_count);
-  toml_reader::Require(r, "min_count", f.min_count >= 1, "must be >= 1", std::to_string(f.min_count));
-  toml_reader::Require(r, "max_count", f.max_count >= f.min_count && f.max_count <= 100000,
+  base::toml_reader::Require(r, "min_count", f.min_count >= 1, "must be >= 1", std::to_string(f.min_count));
+  base::toml_reader::Require(r, "max_count", f.max_count >= f.min_count && f.max_count <= 100000,
                        "must be in [min_count, 100000]", std::to_string(f.max_count));
 }
 
@@ -118,7 +118,7 @@ StudyConfig LoadStudy(const std::string& path) {
     }
   }
   r.Int("threads", s.threads);
-  toml_reader::Require(r, "threads", s.threads >= 0, "must be >= 0", std::to_string(s.threads));
+  base::toml_reader::Require(r, "threads", s.threads >= 0, "must be >= 0", std::to_string(s.threads));
 
   std::set<std::string> labels;
   auto unique_label = [&](Reader& t, const std::string& label) {
@@ -187,10 +187,10 @@ StudyConfig LoadStudy(const std::string& path) {
     t.Double("power", s.power);
     t.Double("alpha", s.alpha);
     t.Int("pilot_count", s.pilot_count);
-    toml_reader::Require(t, "difference", s.difference > 0 && s.difference < 1, "must be in (0, 1)", toml_reader::Num(s.difference));
-    toml_reader::Require(t, "power", s.power > 0 && s.power < 1, "must be in (0, 1)", toml_reader::Num(s.power));
-    toml_reader::Require(t, "alpha", s.alpha > 0 && s.alpha < 1, "must be in (0, 1)", toml_reader::Num(s.alpha));
-    toml_reader::Require(t, "pilot_count", s.pilot_count >= 10, "must be >= 10", std::to_string(s.pilot_count));
+    base::toml_reader::Require(t, "difference", s.difference > 0 && s.difference < 1, "must be in (0, 1)", base::toml_reader::Num(s.difference));
+    base::toml_reader::Require(t, "power", s.power > 0 && s.power < 1, "must be in (0, 1)", base::toml_reader::Num(s.power));
+    base::toml_reader::Require(t, "alpha", s.alpha > 0 && s.alpha < 1, "must be in (0, 1)", base::toml_reader::Num(s.alpha));
+    base::toml_reader::Require(t, "pilot_count", s.pilot_count >= 10, "must be >= 10", std::to_string(s.pilot_count));
     t.Finish();
   }
   r.Finish();
