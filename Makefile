@@ -2,7 +2,9 @@
 #   make test   install deps, configure, build (Release), run ctest
 #   make run    install deps, build, run the quick tuning campaign (it prints the comparison)
 #   make bench  build with FLCTUNE_BENCH and run the benchmarks
-.PHONY: all deps build test run bench clean
+#   make test-sanitize  the whole suite again under ASan + UBSan in build-sanitize/ (not yet in .ci/run:
+#               about 45 CPU-minutes to build; experiments/benchmarks/RESULTS.md, "## sanitizers")
+.PHONY: all deps build test test-sanitize run bench clean
 
 all: build
 
@@ -16,6 +18,11 @@ build: deps
 test: build
 	ctest --preset release
 
+test-sanitize: deps
+	cmake --preset sanitize
+	cmake --build --preset sanitize
+	ctest --preset sanitize
+
 run: build
 	build/bin/flctune tune configs/campaigns/quick.toml --out runs/quick --force
 
@@ -28,4 +35,4 @@ bench:
 	build/bin/flctune-bench rollout
 
 clean:
-	rm -rf build build-debug
+	rm -rf build build-debug build-sanitize

@@ -5,7 +5,7 @@
 # compared byte for byte, and memory is logged: VmRSS/VmHWM of the
 # uninterrupted run every 30 s (straight.mem), VmHWM of each killed segment
 # just before its kill (killed.mem).
-#   [SOAK_CAMPAIGN=FILE] experiments/soak/run.sh OUT_DIR KILL_EVERY_S [--set key=value ...]   (default configs/campaigns/quick.toml)
+#   [SOAK_CAMPAIGN=FILE] [SOAK_NICE=19] experiments/soak/run.sh OUT_DIR KILL_EVERY_S [--set key=value ...]   (default configs/campaigns/quick.toml)
 # e.g. experiments/soak/run.sh runs/soak 240 --set optimizer.method=ga --set budget.generations=60
 set -uo pipefail
 cd "$(dirname "$0")/../.."
@@ -18,7 +18,7 @@ mkdir -p "$out"
 mem() { awk '/VmRSS|VmHWM/ {printf "%s %s kB  ", $1, $2}' "/proc/$1/status" 2>/dev/null; }
 
 t0=$SECONDS
-nice -n 19 "$cli" "${args[@]}" --out "$out/straight" >"$out/straight.out" 2>"$out/straight.err" &
+nice -n "${SOAK_NICE:-19}" "$cli" "${args[@]}" --out "$out/straight" >"$out/straight.out" 2>"$out/straight.err" &
 straight=$!
 (
   while kill -0 "$straight" 2>/dev/null; do
@@ -30,7 +30,7 @@ sampler=$!
 
 segment=0 resume=()
 while :; do
-  nice -n 19 "$cli" "${args[@]}" --out "$out/killed" "${resume[@]}" >>"$out/killed.out" 2>>"$out/killed.err" &
+  nice -n "${SOAK_NICE:-19}" "$cli" "${args[@]}" --out "$out/killed" "${resume[@]}" >>"$out/killed.out" 2>>"$out/killed.err" &
   pid=$!
   waited=0 last=""
   while kill -0 "$pid" 2>/dev/null && [[ $waited -lt $every ]]; do

@@ -6,7 +6,8 @@
 #      from STAGE/lib/pkgconfig, and runs it;
 #   4. checks both print, per episode, the outcome and the time of the
 #      installed `STAGE/bin/flctune eval --no-noise --json`.
-# Variables: BUILD_DIR, SOURCE_DIR, WORK_DIR, CXX.
+# Variables: BUILD_DIR, SOURCE_DIR, WORK_DIR, CXX, CXX_FLAGS (the build's
+# CMAKE_CXX_FLAGS, e.g. the sanitize preset's -fsanitize=...).
 set(stage ${WORK_DIR}/stage)
 file(REMOVE_RECURSE ${WORK_DIR})
 file(MAKE_DIRECTORY ${WORK_DIR})
@@ -67,7 +68,7 @@ endfunction()
 
 # 2. CMake.
 run(${CMAKE_COMMAND} -S ${SOURCE_DIR}/tests/install/consumer -B ${WORK_DIR}/cmake-build
-    -DCMAKE_PREFIX_PATH=${stage} -DCMAKE_BUILD_TYPE=Release -DCMAKE_CXX_COMPILER=${CXX})
+    -DCMAKE_PREFIX_PATH=${stage} -DCMAKE_BUILD_TYPE=Release -DCMAKE_CXX_COMPILER=${CXX} "-DCMAKE_CXX_FLAGS=${CXX_FLAGS}")
 run(${CMAKE_COMMAND} --build ${WORK_DIR}/cmake-build)
 run(${WORK_DIR}/cmake-build/consumer ${controller} ${scenarios})
 check_consumer_output("find_package(flctune)" "${out}")
@@ -77,6 +78,7 @@ set(ENV{PKG_CONFIG_PATH} ${stage}/lib/pkgconfig)
 run(pkg-config --cflags --libs flctune)
 string(STRIP "${out}" flags)
 separate_arguments(flags UNIX_COMMAND "${flags}")
-run(${CXX} -std=c++17 -O1 ${SOURCE_DIR}/tests/install/consumer/main.cpp -o ${WORK_DIR}/consumer-pc ${flags})
+separate_arguments(build_flags UNIX_COMMAND "${CXX_FLAGS}")
+run(${CXX} -std=c++17 -O1 ${build_flags} ${SOURCE_DIR}/tests/install/consumer/main.cpp -o ${WORK_DIR}/consumer-pc ${flags})
 run(${WORK_DIR}/consumer-pc ${controller} ${scenarios})
 check_consumer_output("pkg-config flctune" "${out}")
