@@ -267,8 +267,10 @@ nlohmann::json ParallelJson(Parallelism p, int islands) {
 
 void CheckResumable(const nlohmann::json& checkpoint, const fs::path& path, Parallelism parallelism, int islands,
                     const std::string& campaign_file) {
-  const bool was_islands = checkpoint.contains("parallel") && checkpoint.at("parallel").value("mode", "") == "islands";
-  const int was_count = was_islands ? checkpoint.at("parallel").value("islands", 0) : 1;
+  const nlohmann::json parallel = checkpoint.is_object() && checkpoint.contains("parallel") ? checkpoint.at("parallel")
+                                                                                              : nlohmann::json();
+  const bool was_islands = StringField(parallel, "mode") == "islands";
+  const long long was_count = was_islands ? IntegerField(parallel, "islands", 0) : 1;
   const bool is_islands = parallelism == Parallelism::kIslands;
   if (was_islands == is_islands && (!is_islands || was_count == islands)) return;
   const std::string how = was_islands ? "mpirun -np " + std::to_string(was_count) + " flctune tune " + campaign_file +

@@ -20,6 +20,21 @@ namespace flctune::apps::internal {
 namespace fs = std::filesystem;
 
 inline constexpr const char* kCheckpointFormat = "flctune-campaign-checkpoint";
+
+// j[key] when j is an object holding a string (an integer) there, else
+// `otherwise`. For reading files that may be damaged or foreign: nlohmann's
+// value() throws type_error when the stored type differs, which escaped as
+// an undocumented exception (fuzz_checkpoint: {"format":0e400}).
+inline std::string StringField(const nlohmann::json& j, const char* key, const std::string& otherwise = "") {
+  if (!j.is_object()) return otherwise;
+  const auto it = j.find(key);
+  return it != j.end() && it->is_string() ? it->get<std::string>() : otherwise;
+}
+inline long long IntegerField(const nlohmann::json& j, const char* key, long long otherwise) {
+  if (!j.is_object()) return otherwise;
+  const auto it = j.find(key);
+  return it != j.end() && it->is_number_integer() ? it->get<long long>() : otherwise;
+}
 inline constexpr const char* kIslandCheckpointFormat = "flctune-island-checkpoint";
 inline const double kNaN = std::numeric_limits<double>::quiet_NaN();
 

@@ -73,7 +73,7 @@ TuneResult Run(const CampaignConfig& c, const CampaignInputs& in, const TuneOpti
     if (!options.resume) return;
     const fs::path cp = dir / "checkpoint.json";
     checkpoint = opt::ReadCheckpoint(cp.string());
-    if (checkpoint.value("fingerprint", "") != fingerprint) {
+    if (StringField(checkpoint, "fingerprint") != fingerprint) {
       throw std::runtime_error(cp.string() + ": the campaign differs from the one this run was started with");
     }
     CheckResumable(checkpoint, cp, Parallelism::kIslands, islands, c.file);
@@ -81,8 +81,8 @@ TuneResult Run(const CampaignConfig& c, const CampaignInputs& in, const TuneOpti
     const int generation = checkpoint.at("generation").get<int>();
     const fs::path file = IslandFile(dir, island, generation);
     const nlohmann::json j = opt::ReadCheckpoint(file.string());
-    if (j.value("format", "") != kIslandCheckpointFormat || j.value("island", -1) != island ||
-        j.value("generation", -1) != generation || j.value("fingerprint", "") != fingerprint) {
+    if (StringField(j, "format") != kIslandCheckpointFormat || IntegerField(j, "island", -1) != island ||
+        IntegerField(j, "generation", -1) != generation || StringField(j, "fingerprint") != fingerprint) {
       throw std::runtime_error(file.string() + ": not island " + std::to_string(island) + "'s checkpoint of generation " +
                                std::to_string(generation) + " of this campaign (the run directory is incomplete)");
     }

@@ -254,7 +254,7 @@ TuneResult RunFrontCampaign(const CampaignConfig& c, const CampaignInputs& in, c
   nlohmann::json checkpoint;
   RunDirectoryLock lock;  // held until the run returns
   const fs::path dir = PrepareRunDirectory(c, options, &checkpoint, lock);
-  if (!checkpoint.is_null() && checkpoint.value("kind", "") != "front") {
+  if (!checkpoint.is_null() && StringField(checkpoint, "kind") != "front") {
     throw std::runtime_error((dir / "checkpoint.json").string() + ": not a multi-objective run's checkpoint");
   }
   const NavigationObjective objective = MakeObjective(c, in);

@@ -47,7 +47,7 @@ nlohmann::json ParseCampaignCheckpoint(const std::string& text, const std::strin
   } catch (const std::runtime_error& e) {
     Relocate(path, e.what());
   }
-  if (j.value("format", "") != internal::kCheckpointFormat) {
+  if (internal::StringField(j, "format") != internal::kCheckpointFormat) {
     throw ParseError(path, 0, "not a flctune campaign checkpoint (format is not \"" +
                                   std::string(internal::kCheckpointFormat) + "\")");
   }

@@ -223,7 +223,9 @@ void PrepareStudyDirectory(const StudyConfig& s, const StudyOptions& o) {
       throw std::runtime_error(o.out_dir + ": no study to resume (study_state.json missing); run without --resume");
     }
     const nlohmann::json j = ReadJson(state);
-    if (j.value("fingerprint", std::string()) != Fingerprint(s)) {
+    const bool same = j.is_object() && j.contains("fingerprint") && j.at("fingerprint").is_string() &&
+                      j.at("fingerprint").get<std::string>() == Fingerprint(s);  // value() throws on a wrong type
+    if (!same) {
       throw std::runtime_error(o.out_dir + ": the study or one of its campaigns changed since this directory was "
                                "started; resume with the same files, or start afresh with --force");
     }
