@@ -11,17 +11,13 @@
 #include "flctune/apps/objective.hpp"
 #include "flctune/core/navigation.hpp"
 #include "flctune/sim/fuzzy_controller.hpp"
+#include "number_text.hpp"
 
 namespace flctune::apps {
 
 namespace {
 
-std::string Fmt(const char* format, double v) {
-  if (std::isnan(v)) return "n/a";
-  char buf[64];
-  std::snprintf(buf, sizeof buf, format, v);
-  return buf;
-}
+using number_text::Fmt;
 std::string Rate(const Interval& i) {
   return Fmt("%.3f", i.estimate) + " [" + Fmt("%.3f", i.lower) + ", " + Fmt("%.3f", i.upper) + "]";
 }

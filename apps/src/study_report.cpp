@@ -13,17 +13,13 @@
 #include "flctune/apps/statistics.hpp"
 #include "flctune/sim/episode.hpp"
 #include "study_internal.hpp"
+#include "number_text.hpp"
 
 namespace flctune::apps::study_internal {
 
 namespace {
 
-std::string Fmt(const char* format, double v) {
-  if (std::isnan(v)) return "n/a";
-  char buf[64];
-  std::snprintf(buf, sizeof buf, format, v);
-  return buf;
-}
+using number_text::Fmt;
 std::string Pct(double v) { return Fmt("%.1f", 100.0 * v); }
 std::string PctInterval(const Interval& i) { return Pct(i.estimate) + " [" + Pct(i.lower) + ", " + Pct(i.upper) + "]"; }
 std::string P(double p) { return p < 1e-4 ? Fmt("%.1e", p) : Fmt("%.4f", p); }
