@@ -1,2 +1,3 @@
-# base: header-only primitives every module may use (counter-based random streams).
-flctune_module(NAME base)
+# base: header-only primitives every module may use (counter-based random
+# streams, atomic files, the line of a JSON error).
+flctune_module(NAME base DEPS nlohmann_json::nlohmann_json)

@@ -8,6 +8,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "flctune/base/json_error_line.hpp"
 #include "flctune/core/error.hpp"
 #include "formats_common.hpp"
 
@@ -209,7 +210,8 @@ class JsonReader {
       std::string message = colon == std::string::npos ? what : what.substr(colon + 2);
       throw ParseError(source_, LineAt(text_, e.byte == 0 ? 0 : e.byte - 1), "malformed JSON: " + message);
     } catch (const json::exception& e) {
-      throw ParseError(source_, 0, std::string("malformed JSON: ") + e.what());
+      // out_of_range 406, a number too large for a double: no byte offset.
+      throw ParseError(source_, JsonErrorLine(text_), std::string("malformed JSON: ") + e.what());
     }
     ReadEngine(root);
     ValidateOrThrow(engine_, source_);

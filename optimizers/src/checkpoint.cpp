@@ -1,6 +1,7 @@
 #include "flctune/optimizers/checkpoint.hpp"
 
 #include "flctune/base/atomic_file.hpp"
+#include "flctune/base/json_error_line.hpp"
 
 #include <algorithm>
 #include <cerrno>
@@ -97,13 +98,9 @@ nlohmann::json ParseCheckpoint(const std::string& text, const std::string& path,
   try {
     j = nlohmann::json::parse(text);
   } catch (const nlohmann::json::exception& e) {
-    // Parse errors (and out_of_range for a number too large, "1e400") carry
-    // a byte offset; turn it into a line for the usual "file:line: message".
-    std::size_t byte = text.size();
-    if (const auto* pe = dynamic_cast<const nlohmann::json::parse_error*>(&e)) byte = pe->byte;
-    std::size_t line = 1;
-    const std::size_t end = std::min<std::size_t>(byte, text.size());
-    for (std::size_t i = 0; i + 1 < end; ++i) line += text[i] == '\n';
+    // A parse error, or out_of_range for a number too large ("1e400"):
+    // the usual "file:line: message", at the line where the parser stopped.
+    const int line = JsonErrorLine(text);
     // nlohmann quotes everything read since the last token ("last read: ..."),
     // which for a cut string is most of the file: keep the explanation only.
     std::string what = e.what();

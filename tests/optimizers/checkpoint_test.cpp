@@ -101,6 +101,16 @@ TEST(ReadCheckpoint, ReportsFileAndLineOfBadJson) {
   } catch (const std::runtime_error& e) {
     EXPECT_EQ(std::string(e.what()).rfind(path + ":4: invalid JSON", 0), 0u) << e.what();
   }
+  // A number too large for a double is refused at its own line, not at the
+  // file's last (nlohmann's out_of_range carries no byte offset).
+  std::ofstream(path) << "{\n \"a\": 1,\n \"b\": 1e400,\n \"c\": 2\n}\n";
+  try {
+    ReadCheckpoint(path);
+    FAIL();
+  } catch (const std::runtime_error& e) {
+    EXPECT_EQ(std::string(e.what()).rfind(path + ":3: invalid JSON", 0), 0u) << e.what();
+    EXPECT_NE(std::string(e.what()).find("number overflow"), std::string::npos) << e.what();
+  }
   EXPECT_THROW(ReadCheckpoint((dir / "absent.json").string()), std::runtime_error);
   fs::remove_all(dir);
 }
