@@ -58,20 +58,28 @@ std::vector<double> IncumbentTestCosts(const CampaignConfig& c, const CampaignIn
 }
 
 nlohmann::json Bookkeeping::ToJson() const {
+  // Only the records after the history mark: the rest is in history.jsonl.
   nlohmann::json rows = nlohmann::json::array();
-  for (const LogRow& r : log) {
+  for (std::size_t k = history.log_rows; k < log.size(); ++k) {
+    const LogRow& r = log[k];
     rows.push_back({r.generation, r.evaluations, opt::EncodeDouble(r.best), opt::EncodeDouble(r.mean),
                     opt::EncodeDouble(r.std), opt::EncodeDouble(r.validation), opt::EncodeDouble(r.elapsed_s)});
   }
   nlohmann::json incumbents_json = nlohmann::json::array();
-  for (const std::vector<double>& g : incumbents) incumbents_json.push_back(opt::EncodeDoubles(g));
+  for (std::size_t k = history.incumbents; k < incumbents.size(); ++k) {
+    incumbents_json.push_back(opt::EncodeDoubles(incumbents[k]));
+  }
+  nlohmann::json row_incumbents = nlohmann::json::array();
+  for (std::size_t k = history.log_rows; k < row_incumbent.size(); ++k) row_incumbents.push_back(row_incumbent[k]);
   nlohmann::json islands = nlohmann::json::array();
-  for (const IslandRow& r : island_log) {
+  for (std::size_t k = history.island_rows; k < island_log.size(); ++k) {
+    const IslandRow& r = island_log[k];
     islands.push_back({r.generation, r.island, r.evaluations, opt::EncodeDouble(r.best), opt::EncodeDouble(r.mean),
                        opt::EncodeDouble(r.std), opt::EncodeDouble(r.diversity)});
   }
   nlohmann::json migrated = nlohmann::json::array();
-  for (const MigrationRow& r : migrations) {
+  for (std::size_t k = history.migrations; k < migrations.size(); ++k) {
+    const MigrationRow& r = migrations[k];
     migrated.push_back({r.generation, r.island, r.sources, r.received, r.accepted, opt::EncodeDouble(r.best_received)});
   }
   return {{"template_validation", opt::EncodeDouble(template_validation)},
@@ -82,9 +90,10 @@ nlohmann::json Bookkeeping::ToJson() const {
           {"last_genome", opt::EncodeDoubles(cache.genome)},
           {"last_validation", opt::EncodeDouble(cache.cost)},
           {"finished", finished},
+          {"history", history.ToJson()},
           {"log", rows},
           {"incumbents", incumbents_json},
-          {"row_incumbent", row_incumbent},
+          {"row_incumbent", row_incumbents},
           {"island_log", islands},
           {"migrations", migrated},
           {"champion_f", opt::EncodeDouble(champion_f)},
@@ -102,6 +111,7 @@ Bookkeeping Bookkeeping::FromJson(const nlohmann::json& j) {
   b.cache.genome = opt::DecodeDoubles(j.at("last_genome"), "last_genome");
   b.cache.cost = opt::DecodeDouble(j.at("last_validation").get<std::string>(), "last_validation");
   b.finished = j.at("finished").get<bool>();
+  if (j.contains("history")) b.history = HistoryMark::FromJson(j.at("history"));  // absent in version 1
   for (const auto& r : j.at("log")) {
     LogRow row;
     row.generation = r.at(0).get<int>();
@@ -116,8 +126,11 @@ Bookkeeping Bookkeeping::FromJson(const nlohmann::json& j) {
   if (j.contains("incumbents")) {  // absent in checkpoints written before generalisation.csv
     for (const auto& g : j.at("incumbents")) b.incumbents.push_back(opt::DecodeDoubles(g, "incumbents"));
     b.row_incumbent = j.at("row_incumbent").get<std::vector<int>>();
+    // Indices count the incumbents in history.jsonl too.
     for (int k : b.row_incumbent) {
-      if (k < 0 || static_cast<std::size_t>(k) >= b.incumbents.size()) throw std::runtime_error("row_incumbent: bad index");
+      if (k < 0 || static_cast<std::size_t>(k) >= b.history.incumbents + b.incumbents.size()) {
+        throw std::runtime_error("row_incumbent: bad index");
+      }
     }
   }
   for (const auto& r : j.at("island_log")) {
@@ -145,6 +158,22 @@ Bookkeeping Bookkeeping::FromJson(const nlohmann::json& j) {
     b.migrations.push_back(row);
   }
   return b;
+}
+
+void WriteCampaignCheckpoint(const fs::path& dir, nlohmann::json j, Bookkeeping& book) {
+  AppendHistory(dir, book);
+  j["campaign"] = book.ToJson();
+  opt::WriteCheckpointAtomic((dir / "checkpoint.json").string(), j);
+}
+
+Bookkeeping ResumeBookkeeping(const fs::path& dir, const nlohmann::json& campaign) {
+  Bookkeeping book = Bookkeeping::FromJson(campaign);
+  ReadHistory(dir, book);
+  return book;
+}
+
+void WriteLogCsv(const fs::path& dir, const std::vector<LogRow>& log) {
+  WriteCsv(dir, "log.csv", kLogCsvHeader, log, LogCsvRow);
 }
 
 double Validate(const NavigationObjective& objective, const CampaignInputs& in, std::uint64_t validation_seed,
@@ -540,7 +569,7 @@ TuneResult RunSingle(const CampaignConfig& c, const CampaignInputs& in, const Tu
   Bookkeeping book;
   opt::PopulationState state = [&] {
     if (!checkpoint.is_null()) {
-      book = Bookkeeping::FromJson(checkpoint.at("campaign"));
+      book = ResumeBookkeeping(dir, checkpoint.at("campaign"));
       return opt::PopulationState::FromJson(checkpoint.at("optimizer"));
     }
     opt::Batch initial;
@@ -559,14 +588,13 @@ TuneResult RunSingle(const CampaignConfig& c, const CampaignInputs& in, const Tu
   auto write_checkpoint = [&](const opt::PopulationState& s) {
     nlohmann::json j;
     j["format"] = kCheckpointFormat;
-    j["version"] = 1;
+    j["version"] = kCheckpointVersion;
     j["fingerprint"] = fingerprint;
     j["method"] = opt::ToString(c.optimizer.method);
     j["generation"] = s.generation();
     j["evaluations"] = s.evaluations();
     j["optimizer"] = s.ToJson();
-    j["campaign"] = book.ToJson();
-    opt::WriteCheckpointAtomic((dir / "checkpoint.json").string(), j);
+    WriteCampaignCheckpoint(dir, std::move(j), book);
   };
   auto validate = [&](const std::vector<double>& genome, double training, int generation) {
     const double cost = Validate(objective, in, validation_seed, genome, book.cache);
@@ -586,7 +614,7 @@ TuneResult RunSingle(const CampaignConfig& c, const CampaignInputs& in, const Tu
     book.log.push_back(LogRow{rec.generation, rec.evaluations, rec.best_f, rec.mean_f, rec.std_f, v, rec.elapsed_s});
     book.RecordIncumbent(state.best_x());
     try {
-      Write(dir, "log.csv", LogCsv(book.log));
+      WriteLogCsv(dir, book.log);
       write_checkpoint(state);
     } catch (const std::exception& e) {
       // A full disk or a vanished mount: stop here and say so as it is (the
@@ -630,7 +658,7 @@ TuneResult RunSingle(const CampaignConfig& c, const CampaignInputs& in, const Tu
     }
     book.finished = true;
     write_checkpoint(state);
-    Write(dir, "log.csv", LogCsv(book.log));
+    WriteLogCsv(dir, book.log);
   }
   result.generations = state.generation();
   result.evaluations = state.evaluations();

@@ -13,13 +13,18 @@
 
 #include "flctune/apps/campaign.hpp"
 #include "flctune/apps/run_directory.hpp"
+#include "flctune/base/atomic_file.hpp"
 #include "flctune/optimizers/memetic.hpp"
+#include "run_history.hpp"
 
 namespace flctune::apps::internal {
 
 namespace fs = std::filesystem;
 
 inline constexpr const char* kCheckpointFormat = "flctune-campaign-checkpoint";
+// 2: the per-generation records are in history.jsonl (run_history.hpp);
+// version 1 held them all and is still read.
+inline constexpr int kCheckpointVersion = 2;
 
 // j[key] when j is an object holding a string (an integer) there, else
 // `otherwise`. For reading files that may be damaged or foreign: nlohmann's
@@ -90,6 +95,9 @@ struct Bookkeeping {
   double champion_f = kNaN;
   int champion_island = -1;
   std::uint64_t archipelago_evaluations = 0;
+  // The records above that are in DIR/history.jsonl (run_history.hpp); the
+  // checkpoint holds only the rest.
+  HistoryMark history;
 
   // A validated genome: kept when strictly better than the best so far (so
   // ties keep the earlier one).
@@ -106,9 +114,42 @@ struct Bookkeeping {
     result.best_generation = best_generation;
   }
 
+  // The checkpoint's "campaign" object: the scalars, the history mark and
+  // the records after it. Call AppendHistory first, so that the records
+  // already in history.jsonl are not written twice.
   nlohmann::json ToJson() const;
+  // Reads what ToJson wrote, or a version-1 object, which holds every record
+  // and no mark. The records of history.jsonl are added by ReadHistory.
   static Bookkeeping FromJson(const nlohmann::json& j);
 };
+
+// The checkpoint of a campaign run: appends the new records of `book` to
+// history.jsonl, then writes `j` with j["campaign"] = book.ToJson() as
+// DIR/checkpoint.json (opt::WriteCheckpointAtomic). Throws std::runtime_error
+// naming the file on an I/O error; the previous checkpoint is then intact.
+void WriteCampaignCheckpoint(const fs::path& dir, nlohmann::json j, Bookkeeping& book);
+
+// Bookkeeping::FromJson of a resumed checkpoint's "campaign", with the
+// records of DIR/history.jsonl (ReadHistory).
+Bookkeeping ResumeBookkeeping(const fs::path& dir, const nlohmann::json& campaign);
+
+// Writes DIR/log.csv (LogCsv) atomically, in pieces.
+void WriteLogCsv(const fs::path& dir, const std::vector<LogRow>& log);
+
+// Writes DIR/name atomically: `header`, then format(row) for every row, in
+// pieces (a long run's log is never built as one string).
+template <class Row, class Format>
+void WriteCsv(const fs::path& dir, const std::string& name, const std::string& header, const std::vector<Row>& rows,
+              Format&& format) {
+  WriteFileAtomicWith((dir / name).string(), [&](const auto& write) {
+    std::string piece = header;
+    for (const Row& r : rows) {
+      piece += format(r);
+      if (piece.size() >= 65536) write(piece.data(), piece.size()), piece.clear();
+    }
+    write(piece.data(), piece.size());
+  });
+}
 
 // Validation cost of `genome` on the validation set with the fixed
 // validation noise, through `cache`.

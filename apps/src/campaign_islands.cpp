@@ -21,26 +21,22 @@ fs::path IslandFile(const fs::path& dir, int island, int generation) {
   return dir / "islands" / ("island-" + std::to_string(island) + "-" + std::to_string(generation % 2) + ".json");
 }
 
-std::string IslandsCsv(const std::vector<IslandRow>& rows) {
+constexpr const char* kIslandsCsvHeader = "generation,island,evaluations,best,mean,std,diversity\n";
+std::string IslandsCsvRow(const IslandRow& r) {
   std::ostringstream o;
   o.precision(17);
-  o << "generation,island,evaluations,best,mean,std,diversity\n";
-  for (const IslandRow& r : rows) {
-    o << r.generation << "," << r.island << "," << r.evaluations << "," << r.best << "," << r.mean << "," << r.std << ","
-      << r.diversity << "\n";
-  }
+  o << r.generation << "," << r.island << "," << r.evaluations << "," << r.best << "," << r.mean << "," << r.std << ","
+    << r.diversity << "\n";
   return o.str();
 }
 
-std::string MigrationsCsv(const std::vector<MigrationRow>& rows) {
+constexpr const char* kMigrationsCsvHeader = "generation,island,sources,received,accepted,best_received\n";
+std::string MigrationsCsvRow(const MigrationRow& r) {
   std::ostringstream o;
   o.precision(17);
-  o << "generation,island,sources,received,accepted,best_received\n";
-  for (const MigrationRow& r : rows) {
-    o << r.generation << "," << r.island << ",";
-    for (std::size_t k = 0; k < r.sources.size(); ++k) o << (k ? " " : "") << r.sources[k];
-    o << "," << r.received << "," << r.accepted << "," << r.best_received << "\n";
-  }
+  o << r.generation << "," << r.island << ",";
+  for (std::size_t k = 0; k < r.sources.size(); ++k) o << (k ? " " : "") << r.sources[k];
+  o << "," << r.received << "," << r.accepted << "," << r.best_received << "\n";
   return o.str();
 }
 
@@ -77,7 +73,7 @@ TuneResult Run(const CampaignConfig& c, const CampaignInputs& in, const TuneOpti
       throw std::runtime_error(cp.string() + ": the campaign differs from the one this run was started with");
     }
     CheckResumable(checkpoint, cp, Parallelism::kIslands, islands, c.file);
-    book = Bookkeeping::FromJson(checkpoint.at("campaign"));
+    book = ResumeBookkeeping(dir, checkpoint.at("campaign"));  // every rank reads; only rank 0 appends
     const int generation = checkpoint.at("generation").get<int>();
     const fs::path file = IslandFile(dir, island, generation);
     const nlohmann::json j = opt::ReadCheckpoint(file.string());
@@ -181,16 +177,15 @@ TuneResult Run(const CampaignConfig& c, const CampaignInputs& in, const TuneOpti
     if (island != 0) return;
     nlohmann::json k;
     k["format"] = kCheckpointFormat;
-    k["version"] = 1;
+    k["version"] = kCheckpointVersion;
     k["fingerprint"] = fingerprint;
     k["method"] = opt::ToString(c.optimizer.method);
     k["parallel"] = ParallelJson(Parallelism::kIslands, islands);
     k["generation"] = state->generation();
-    k["campaign"] = book.ToJson();
-    Write(dir, "log.csv", LogCsv(book.log));
-    Write(dir, "islands.csv", IslandsCsv(book.island_log));
-    Write(dir, "migrations.csv", MigrationsCsv(book.migrations));
-    opt::WriteCheckpointAtomic((dir / "checkpoint.json").string(), k);
+    WriteLogCsv(dir, book.log);
+    WriteCsv(dir, "islands.csv", kIslandsCsvHeader, book.island_log, IslandsCsvRow);
+    WriteCsv(dir, "migrations.csv", kMigrationsCsvHeader, book.migrations, MigrationsCsvRow);
+    WriteCampaignCheckpoint(dir, std::move(k), book);
   };
 
   // Evaluations of all islands so far (collective).
@@ -283,9 +278,9 @@ TuneResult Run(const CampaignConfig& c, const CampaignInputs& in, const TuneOpti
       book.finished = true;
       if (island == 0) {
         nlohmann::json k = opt::ReadCheckpoint((dir / "checkpoint.json").string());
-        k["campaign"] = book.ToJson();
-        Write(dir, "log.csv", LogCsv(book.log));
-        opt::WriteCheckpointAtomic((dir / "checkpoint.json").string(), k);
+        k["version"] = kCheckpointVersion;
+        WriteLogCsv(dir, book.log);
+        WriteCampaignCheckpoint(dir, std::move(k), book);
       }
     }
   }

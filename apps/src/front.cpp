@@ -263,7 +263,7 @@ TuneResult RunFrontCampaign(const CampaignConfig& c, const CampaignInputs& in, c
   Bookkeeping book;
   opt::Nsga2State state = [&] {
     if (!checkpoint.is_null()) {
-      book = Bookkeeping::FromJson(checkpoint.at("campaign"));
+      book = ResumeBookkeeping(dir, checkpoint.at("campaign"));
       return opt::Nsga2State::FromJson(checkpoint.at("optimizer"));
     }
     opt::Batch initial;
@@ -273,15 +273,14 @@ TuneResult RunFrontCampaign(const CampaignConfig& c, const CampaignInputs& in, c
   auto write_checkpoint = [&] {
     nlohmann::json j;
     j["format"] = kCheckpointFormat;
-    j["version"] = 1;
+    j["version"] = kCheckpointVersion;
     j["kind"] = "front";
     j["fingerprint"] = fingerprint;
     j["method"] = "nsga2";
     j["generation"] = state.generation();
     j["evaluations"] = state.evaluations();
     j["optimizer"] = state.ToJson();
-    j["campaign"] = book.ToJson();
-    opt::WriteCheckpointAtomic((dir / "checkpoint.json").string(), j);
+    WriteCampaignCheckpoint(dir, std::move(j), book);
   };
   // One training noise for every generation: NSGA-II keeps parents with the
   // values they were measured with, so all values must share one noise
@@ -300,7 +299,7 @@ TuneResult RunFrontCampaign(const CampaignConfig& c, const CampaignInputs& in, c
   int session_generations = 0;
   const opt::Observer observer = [&](const opt::GenerationRecord& rec) {
     book.log.push_back(LogRow{rec.generation, rec.evaluations, rec.best_f, rec.mean_f, rec.std_f, kNaN, rec.elapsed_s});
-    Write(dir, "log.csv", LogCsv(book.log));
+    WriteLogCsv(dir, book.log);
     write_checkpoint();
     ++session_generations;
     if (options.progress) {

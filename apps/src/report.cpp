@@ -134,14 +134,17 @@ std::string Legend(const Frame& f, const std::vector<std::pair<std::string, std:
 
 }  // namespace
 
-std::string LogCsv(const std::vector<LogRow>& rows) {
+std::string LogCsvRow(const LogRow& r) {
   std::ostringstream o;
-  o << "generation,evaluations,best,mean,std,validation,elapsed_s\n";
-  for (const LogRow& r : rows) {
-    o << r.generation << "," << r.evaluations << "," << G(r.best) << "," << G(r.mean) << "," << G(r.std) << ","
-      << G(r.validation) << "," << G(r.elapsed_s) << "\n";
-  }
+  o << r.generation << "," << r.evaluations << "," << G(r.best) << "," << G(r.mean) << "," << G(r.std) << ","
+    << G(r.validation) << "," << G(r.elapsed_s) << "\n";
   return o.str();
+}
+
+std::string LogCsv(const std::vector<LogRow>& rows) {
+  std::string text = kLogCsvHeader;
+  for (const LogRow& r : rows) text += LogCsvRow(r);
+  return text;
 }
 
 std::string GeneralisationCsv(const std::vector<LogRow>& rows, const std::vector<double>& test_cost) {

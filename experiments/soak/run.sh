@@ -56,9 +56,12 @@ done
 wait "$straight"
 echo "straight: exit $? at $((SECONDS - t0)) s" >>"$out/straight.mem"
 wait "$sampler" 2>/dev/null
-for f in best_genome.json best.fll best.fis best.fcl best.json best_controller.toml comparison.json comparison.md log.csv; do
+for f in best_genome.json best.fll best.fis best.fcl best.json best_controller.toml comparison.json comparison.md log.csv history.jsonl; do
   if [[ "$f" == log.csv ]]; then  # elapsed_s (the last column) is wall clock
     if cmp -s <(cut -d, -f1-6 "$out/straight/$f") <(cut -d, -f1-6 "$out/killed/$f"); then r=same; else r=DIFFERS; fi
+  elif [[ "$f" == history.jsonl ]]; then  # a log record's elapsed_s (its 8th field) is wall clock
+    if cmp -s <(sed -E 's/^(\["log"(,[^,]*){6}),[^,]*/\1/' "$out/straight/$f") \
+              <(sed -E 's/^(\["log"(,[^,]*){6}),[^,]*/\1/' "$out/killed/$f"); then r=same; else r=DIFFERS; fi
   elif cmp -s "$out/straight/$f" "$out/killed/$f"; then r=same; else r=DIFFERS; fi
   echo "$f: $r"
 done | tee "$out/compare.txt"

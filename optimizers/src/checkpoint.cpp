@@ -71,20 +71,27 @@ std::vector<std::vector<double>> DecodeMatrix(const nlohmann::json& j, const std
   return m;
 }
 
+std::uint64_t Fnv1a64(const char* data, std::size_t size, std::uint64_t state) {
+  for (std::size_t i = 0; i < size; ++i) {
+    state ^= static_cast<unsigned char>(data[i]);
+    state *= 1099511628211ull;
+  }
+  return state;
+}
+
+std::string FormatFnv1a64(std::uint64_t hash) {
+  char buffer[32];
+  std::snprintf(buffer, sizeof buffer, "fnv1a64:%016llx", static_cast<unsigned long long>(hash));
+  return buffer;
+}
+
 std::string CheckpointChecksum(const nlohmann::json& j) {
   // FNV-1a over the compact dump, which is canonical (keys sorted, numbers
   // printed to round trip), so parse(file).dump() reproduces what was hashed.
   nlohmann::json body = j;
   if (body.is_object()) body.erase("checksum");
   const std::string text = body.dump();
-  std::uint64_t h = 14695981039346656037ull;
-  for (const char c : text) {
-    h ^= static_cast<unsigned char>(c);
-    h *= 1099511628211ull;
-  }
-  char buffer[32];
-  std::snprintf(buffer, sizeof buffer, "fnv1a64:%016llx", static_cast<unsigned long long>(h));
-  return buffer;
+  return FormatFnv1a64(Fnv1a64(text.data(), text.size()));
 }
 
 void WriteCheckpointAtomic(const std::string& path, const nlohmann::json& j) {

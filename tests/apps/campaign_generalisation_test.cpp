@@ -53,12 +53,19 @@ TEST(Generalisation, TinyCampaignWritesTheTestCostOfEachGenerationsIncumbent) {
   const auto log = Csv(test::Slurp(dir / "log.csv"));
   ASSERT_EQ(log.size(), rows.size());
 
-  // The incumbents as the checkpoint recorded them, evaluated directly.
+  // The incumbents as the run recorded them (a finished run has all its
+  // records in history.jsonl, none left in the checkpoint), evaluated directly.
   const nlohmann::json cp = opt::ReadCheckpoint((dir / "checkpoint.json").string());
-  const nlohmann::json& book = cp.at("campaign");
+  EXPECT_TRUE(cp.at("campaign").at("incumbents").empty());
+  EXPECT_TRUE(cp.at("campaign").at("log").empty());
   std::vector<std::vector<double>> incumbents;
-  for (const auto& g : book.at("incumbents")) incumbents.push_back(opt::DecodeDoubles(g, "incumbents"));
-  const std::vector<int> row_incumbent = book.at("row_incumbent").get<std::vector<int>>();
+  std::vector<int> row_incumbent;
+  std::istringstream history(test::Slurp(dir / "history.jsonl"));
+  for (std::string line; std::getline(history, line);) {
+    const nlohmann::json record = nlohmann::json::parse(line);
+    if (record.at(0) == "incumbent") incumbents.push_back(opt::DecodeDoubles(record.at(1), "incumbent"));
+    if (record.at(0) == "log") row_incumbent.push_back(record.at(8).get<int>());
+  }
   ASSERT_EQ(row_incumbent.size(), rows.size() - 1);
   apps::CampaignOverrides overrides;
   overrides.set = {"budget.generations=3"};

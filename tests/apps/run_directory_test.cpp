@@ -159,10 +159,73 @@ TEST(DiskFull, DuringACheckpointWriteStopsAndResumesToTheSameBytes) {
   EXPECT_EQ(Err(d).find("optimizer failed"), std::string::npos) << Err(d);
   const nlohmann::json cp = apps::ReadCampaignCheckpoint((d / "checkpoint.json").string());  // intact
   EXPECT_FALSE(cp.at("campaign").at("finished").get<bool>());
-  EXPECT_EQ(cp.at("campaign").at("log").size(), 2u);
+  // Two generations: the first in history.jsonl, the newest in the checkpoint.
+  EXPECT_EQ(cp.at("campaign").at("history").at("log").get<int>(), 1);
+  EXPECT_EQ(cp.at("campaign").at("log").size(), 1u);
   EXPECT_TRUE(Temporaries(d).empty());
   ASSERT_EQ(Tune(d, {"--resume"}), 0) << Err(d);
   test::ExpectSameOutputs(Reference(), d);
+}
+
+TEST(DiskFull, DuringAHistoryAppendStopsAndResumesToTheSameBytes) {
+  const fs::path d = Root() / "enospc_history";
+  // The first append (generation 0's records) succeeds, the second fails
+  // after the file may have grown: the resume cuts it back to the mark.
+  ASSERT_EQ(Tune(d, {}, Shim("history.jsonl", 1)), 1) << Err(d);
+  EXPECT_NE(Err(d).find("flctune: " + (d / "history.jsonl").string() + ": write failed (No space left on device)"),
+            std::string::npos)
+      << Err(d);
+  const nlohmann::json cp = apps::ReadCampaignCheckpoint((d / "checkpoint.json").string());  // intact
+  EXPECT_FALSE(cp.at("campaign").at("finished").get<bool>());
+  ASSERT_EQ(Tune(d, {"--resume"}), 0) << Err(d);
+  test::ExpectSameOutputs(Reference(), d);
+}
+
+TEST(RunHistory, ACutOrChangedHistoryIsRefusedAndALongerOneIsCutBack) {
+  const fs::path d = Root() / "history";
+  // An unfinished run of two generations (stopped by a full disk at the
+  // third checkpoint), so that the resume needs history.jsonl.
+  // Its last append went through before the checkpoint write failed, so the
+  // file is longer than the prefix the intact checkpoint names.
+  ASSERT_EQ(Tune(d, {}, Shim("checkpoint.json.tmp", 3)), 1) << Err(d);
+  const nlohmann::json cp = apps::ReadCampaignCheckpoint((d / "checkpoint.json").string());
+  const std::size_t mark = cp.at("campaign").at("history").at("bytes").get<std::size_t>();
+  const std::string file_text = Slurp(d / "history.jsonl");
+  ASSERT_GT(file_text.size(), mark);
+  const std::string history = file_text.substr(0, mark);
+  ASSERT_FALSE(history.empty());
+  const auto resume_with = [&](const std::string& text) {
+    const fs::path r = Root() / "history_resumed";
+    fs::remove_all(r);
+    fs::copy(d, r, fs::copy_options::recursive);
+    std::ofstream(r / "history.jsonl", std::ios::binary | std::ios::trunc) << text;
+    const int code = Tune(r, {"--resume"});
+    return std::make_pair(code, Err(r));
+  };
+  const std::string file = (Root() / "history_resumed" / "history.jsonl").string();
+  // Cut by one byte, or emptied: refused, naming the file.
+  for (const std::string& cut : {history.substr(0, history.size() - 1), std::string()}) {
+    const auto [code, err] = resume_with(cut);
+    EXPECT_EQ(code, 1) << err;
+    EXPECT_NE(err.find(file + ": does not begin with the"), std::string::npos) << err;
+  }
+  // One digit changed: the mark's hash catches it.
+  std::string changed = history;
+  const std::size_t digit = changed.find_first_of("123456789", changed.find("\"log\""));
+  ASSERT_NE(digit, std::string::npos);
+  changed[digit] = changed[digit] == '9' ? '8' : static_cast<char>(changed[digit] + 1);
+  {
+    const auto [code, err] = resume_with(changed);
+    EXPECT_EQ(code, 1) << err;
+    EXPECT_NE(err.find(file + ": checksum mismatch"), std::string::npos) << err;
+  }
+  // What follows the mark (the failed generation's records, or anything) is
+  // dropped: the resume ends with the reference's bytes.
+  for (const std::string& longer : {file_text, history + "[\"log\",99,1,\"0x1p+0\"]\n"}) {
+    const auto [code, err] = resume_with(longer);
+    ASSERT_EQ(code, 0) << err;
+    test::ExpectSameOutputs(Reference(), Root() / "history_resumed");
+  }
 }
 
 TEST(DiskFull, DuringABestFileWriteStopsAndResumesToTheSameBytes) {

@@ -62,11 +62,14 @@ def test_decode_gives_best_fll(flctune, cli_run, tmp_path):
     assert open(tmp_path / "best.fll").read() == open(cli_run / "best.fll").read()
 
 
-# Wall-clock values (log.csv's elapsed_s, summary.json's timings, checkpoint.json's log rows and the
-# checksum over them) differ between any two runs.
+# Wall-clock values (log.csv's elapsed_s, summary.json's timings, the log rows of history.jsonl and
+# checkpoint.json, and the checksums over them) differ between any two runs.
 def without_clock(name, text):
     if name == "log.csv":
         return "\n".join(",".join(line.split(",")[:-1]) for line in text.splitlines())
+    if name == "history.jsonl":  # ["log", ..., elapsed_s, incumbent]
+        records = [json.loads(line) for line in text.splitlines()]
+        return [r[:7] + r[8:] if r[0] == "log" else r for r in records]
     if name in ("summary.json", "checkpoint.json"):
         j = json.loads(text)
 
@@ -74,7 +77,8 @@ def without_clock(name, text):
             if isinstance(node, dict):
                 # checkpoint.json's campaign.log rows are log.csv's: elapsed_s last.
                 return {k: ([row[:-1] for row in v] if k == "log" else strip(v)) for k, v in node.items()
-                        if not (k.endswith("_s") or "per_s" in k or k in ("throughput", "share_outside_rollouts", "checksum"))}
+                        if not (k.endswith("_s") or "per_s" in k or
+                                k in ("throughput", "share_outside_rollouts", "checksum", "history"))}
             if isinstance(node, list):
                 return [strip(v) for v in node]
             return node
@@ -93,7 +97,7 @@ def test_run_equals_cli_tune_byte_for_byte(flctune, cli_run, tmp_path):
         if a.is_dir() or name == ".lock":  # .lock holds the writer's pid (run-directory lock)
             continue
         ta, tb = a.read_bytes(), b.read_bytes()
-        if name in ("log.csv", "summary.json", "checkpoint.json", "report.md"):
+        if name in ("log.csv", "history.jsonl", "summary.json", "checkpoint.json", "report.md"):
             assert without_clock(name, ta.decode()) == without_clock(name, tb.decode()), name
         else:
             assert ta == tb, f"{name} differs"

@@ -22,8 +22,10 @@
 //          validation noise (cached: an unchanged incumbent is not re-run);
 //          the best-on-validation genome so far is kept (strictly lower cost
 //          replaces it, so ties keep the earlier one);
-//        log.csv rewritten, checkpoint.json written (opt::WriteCheckpointAtomic:
-//          optimizer state + the bookkeeping above + the log), progress callback;
+//        log.csv rewritten, the generation's records appended to
+//          history.jsonl, checkpoint.json written (opt::WriteCheckpointAtomic:
+//          optimizer state + the bookkeeping above + the length and hash of
+//          history.jsonl it covers), progress callback;
 //        the stop flag (Ctrl-C) set -> the run stops here (kInterrupted).
 //   3. the end refinement's point (+nlopt methods) is validated too; a final
 //      checkpoint marked finished is written (resuming a finished run only

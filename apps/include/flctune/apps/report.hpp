@@ -37,6 +37,9 @@ struct LogRow {
 // "generation,evaluations,best,mean,std,validation,elapsed_s" + rows; numbers
 // with 17 significant digits ("nan" when not validated).
 std::string LogCsv(const std::vector<LogRow>& rows);
+// LogCsv's first line and one of its rows (for writing a long log in pieces).
+inline constexpr const char* kLogCsvHeader = "generation,evaluations,best,mean,std,validation,elapsed_s\n";
+std::string LogCsvRow(const LogRow& row);
 
 // `test_cost`: empty, or one value per row (NaN: none), drawn as a fourth line.
 std::string ConvergenceSvg(const std::vector<LogRow>& rows, const std::vector<double>& test_cost = {});

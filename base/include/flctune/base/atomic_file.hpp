@@ -29,25 +29,35 @@ inline std::string DirectoryOf(const std::string& path) {
 }
 }  // namespace atomic_file_detail
 
-// Replaces `path` by `contents`. Throws std::runtime_error naming the path
-// and the failing step; on failure the temp file is removed and `path` is
-// unchanged.
-inline void WriteFileAtomic(const std::string& path, const std::string& contents) {
+// Replaces `path` by the text `produce` writes: produce(write) calls
+// write(const char* data, std::size_t size) any number of times, so a large
+// file (a log of many generations) is written without first being built as
+// one string. Throws std::runtime_error naming the path and the failing
+// step; on failure (in a write or in produce) the temp file is removed and
+// `path` is unchanged.
+template <class Produce>
+void WriteFileAtomicWith(const std::string& path, Produce&& produce) {
   using atomic_file_detail::Fail;
   const std::string temp = path + ".tmp." + std::to_string(static_cast<long>(::getpid()));
   const int fd = ::open(temp.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
   if (fd < 0) Fail(path, "cannot create " + temp, errno);
-  std::size_t written = 0;
-  while (written < contents.size()) {
-    const ssize_t n = ::write(fd, contents.data() + written, contents.size() - written);
-    if (n < 0) {
-      if (errno == EINTR) continue;
-      const int e = errno;
-      ::close(fd);
-      ::unlink(temp.c_str());
-      Fail(path, "write failed", e);
+  const auto write_all = [&](const char* data, std::size_t size) {
+    std::size_t written = 0;
+    while (written < size) {
+      const ssize_t n = ::write(fd, data + written, size - written);
+      if (n < 0) {
+        if (errno == EINTR) continue;
+        Fail(path, "write failed", errno);
+      }
+      written += static_cast<std::size_t>(n);
     }
-    written += static_cast<std::size_t>(n);
+  };
+  try {
+    produce(write_all);
+  } catch (...) {
+    ::close(fd);
+    ::unlink(temp.c_str());
+    throw;
   }
   if (::fsync(fd) != 0) {
     const int e = errno;
@@ -73,6 +83,11 @@ inline void WriteFileAtomic(const std::string& path, const std::string& contents
   const int e = errno;
   ::close(dfd);
   if (rc != 0 && e != EINVAL) Fail(dir, "directory fsync failed", e);  // EINVAL: no dir fsync on this fs
+}
+
+// Replaces `path` by `contents` (WriteFileAtomicWith with one write).
+inline void WriteFileAtomic(const std::string& path, const std::string& contents) {
+  WriteFileAtomicWith(path, [&](const auto& write) { write(contents.data(), contents.size()); });
 }
 
 }  // namespace flctune

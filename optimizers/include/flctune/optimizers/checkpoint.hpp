@@ -13,6 +13,8 @@
 //   file or the new one, never a torn file.
 #pragma once
 
+#include <cstddef>
+#include <cstdint>
 #include <string>
 #include <vector>
 
@@ -31,6 +33,13 @@ nlohmann::json EncodeDoubles(const std::vector<double>& v);
 std::vector<double> DecodeDoubles(const nlohmann::json& j, const std::string& what = "array");
 nlohmann::json EncodeMatrix(const std::vector<std::vector<double>>& m);
 std::vector<std::vector<double>> DecodeMatrix(const nlohmann::json& j, const std::string& what = "matrix");
+
+// FNV-1a (64 bits) of `size` bytes, continuing from `state`: hashing a file
+// piece by piece gives the hash of the whole. Start from kFnv1a64Basis.
+inline constexpr std::uint64_t kFnv1a64Basis = 14695981039346656037ull;
+std::uint64_t Fnv1a64(const char* data, std::size_t size, std::uint64_t state = kFnv1a64Basis);
+// "fnv1a64:<16 hex digits>", the form checksums take in checkpoint files.
+std::string FormatFnv1a64(std::uint64_t hash);
 
 // "fnv1a64:<16 hex digits>": FNV-1a of j.dump() without its "checksum" key.
 // The compact dump is canonical (sorted keys, round-trip numbers), so the
