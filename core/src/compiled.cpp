@@ -1356,7 +1356,7 @@ inline double FromBits(std::uint64_t u) {
 }
 inline std::uint64_t Mask(bool b) { return -static_cast<std::uint64_t>(b); }
 // b ? yes : no, without a branch.
-inline double Select(bool b, double yes, double no) {
+[[maybe_unused]] inline double Select(bool b, double yes, double no) {  // the path without SSE2
   const std::uint64_t m = Mask(b);
   return FromBits((Bits(yes) & m) | (Bits(no) & ~m));
 }

@@ -1,26 +1,64 @@
 #include "export_c_runtime.hpp"
 
+#include <string>
+#include <vector>
+
 namespace flctune::core::c_runtime {
 
-const char* const kComparisons = R"C(/* fuzzylite's comparisons (fl::Op): absolute tolerance 1e-6; NaN == NaN. */
-static inline int fl_eq(double a, double b) { return a == b || fabs(a - b) < 1e-6 || (a != a && b != b); }
-static inline int fl_lt(double a, double b) { return !fl_eq(a, b) && a < b; }
-static inline int fl_gt(double a, double b) { return !fl_eq(a, b) && a > b; }
-static inline int fl_le(double a, double b) { return fl_eq(a, b) || a < b; }
-static inline int fl_ge(double a, double b) { return fl_eq(a, b) || a > b; }
-/* fl::Op::min: a NaN operand yields the other one. */
+namespace {
+
+// One helper of the prelude: its name, the helpers its code calls, its code.
+struct Helper {
+  const char* name;
+  std::vector<const char*> calls;
+  const char* code;
+};
+
+const Helper kHelpers[] = {
+    {"fl_eq", {}, "static inline int fl_eq(double a, double b) { return a == b || fabs(a - b) < 1e-6 || (a != a && b != b); }\n"},
+    {"fl_lt", {"fl_eq"}, "static inline int fl_lt(double a, double b) { return !fl_eq(a, b) && a < b; }\n"},
+    {"fl_gt", {"fl_eq"}, "static inline int fl_gt(double a, double b) { return !fl_eq(a, b) && a > b; }\n"},
+    {"fl_le", {"fl_eq"}, "static inline int fl_le(double a, double b) { return fl_eq(a, b) || a < b; }\n"},
+    {"fl_ge", {"fl_eq"}, "static inline int fl_ge(double a, double b) { return fl_eq(a, b) || a > b; }\n"},
+    {"fl_min", {}, R"C(/* fl::Op::min: a NaN operand yields the other one. */
 static inline double fl_min(double a, double b) {
   if (a != a) return b;
   if (b != b) return a;
   return a < b ? a : b;
 }
-static inline double fl_square(double v) { return v * v; }
-static inline double fl_bound(double x, double minimum, double maximum) {
+)C"},
+    {"fl_square", {}, "static inline double fl_square(double v) { return v * v; }\n"},
+    {"fl_bound", {}, R"C(static inline double fl_bound(double x, double minimum, double maximum) {
   if (x > maximum) return maximum;
   if (x < minimum) return minimum;
   return x;
 }
-)C";
+)C"},
+};
+
+bool Calls(const std::string& code, const char* name) { return code.find(std::string(name) + "(") != std::string::npos; }
+
+}  // namespace
+
+std::string HelpersFor(const std::string& code) {
+  // A helper is kept when the code or a kept helper calls it (the callers
+  // come after their callees in kHelpers, so one pass from the end finds all).
+  const std::size_t n = sizeof kHelpers / sizeof kHelpers[0];
+  std::vector<bool> keep(n, false);
+  for (std::size_t k = n; k-- > 0;) {
+    keep[k] = keep[k] || Calls(code, kHelpers[k].name);
+    if (!keep[k]) continue;
+    for (const char* callee : kHelpers[k].calls) {
+      for (std::size_t j = 0; j < k; ++j) keep[j] = keep[j] || std::string(kHelpers[j].name) == callee;
+    }
+  }
+  std::string text;
+  for (std::size_t k = 0; k < n; ++k) {
+    if (keep[k]) text += kHelpers[k].code;
+  }
+  if (text.empty()) return text;
+  return "/* fuzzylite's comparisons (fl::Op): absolute tolerance 1e-6; NaN == NaN. */\n" + text;
+}
 
 namespace {
 

@@ -9,8 +9,12 @@
 
 namespace flctune::core::c_runtime {
 
-// fl_eq, fl_lt, fl_gt, fl_le, fl_ge, fl_min, fl_max, fl_bound (static inline).
-extern const char* const kComparisons;
+// The static inline helpers (fl_eq, fl_lt, fl_gt, fl_le, fl_ge, fl_min,
+// fl_square, fl_bound) that `code` calls, directly or through another
+// helper, and no others: clang's -Wunused-function (in -Wall) flags an
+// unused static inline function of a .c file, and users build the export
+// with -Werror. "" when `code` calls none.
+std::string HelpersFor(const std::string& code);
 
 // The C function of `kind` ("static double fl_triangle(double x, ...)"),
 // nullptr when the export does not support it (Discrete, Linear).

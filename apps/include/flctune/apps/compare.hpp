@@ -41,7 +41,7 @@ namespace flctune::apps {
 struct CompareEntry {
   std::string label;    // e.g. the file name; unique labels read best
   core::Engine engine;  // a navigation-schema engine
-  sim::PipelineOptions pipeline;  // the navigation pipeline around it (default: none)
+  sim::PipelineOptions pipeline{};  // the navigation pipeline around it (default: none)
   std::optional<sim::DwaOptions> dwa = std::nullopt;  // set: the DWA baseline (engine unused)
 };
 
