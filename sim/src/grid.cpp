@@ -129,14 +129,21 @@ OccupancyGrid OccupancyGrid::Build(const Scenario& sc, const GridOptions& option
   return g;
 }
 
-int OccupancyGrid::CellX(double x_m) const {
-  const double f = std::floor((x_m - origin_.x_m) / resolution_m_);
-  return static_cast<int>(std::clamp(f, -1.0, static_cast<double>(width_)));
+namespace {
+// floor(f) clamped to [-1, n], so the int conversion is defined; NaN gives
+// -1, outside the grid. (std::clamp passes NaN through, and converting NaN
+// to int is undefined behaviour: clang's UBSan caught it in the sanitize
+// suite, sim.ShortestPath with a NaN goal.)
+int ClampedCell(double f, int n) {
+  const double cell = std::floor(f);
+  if (!(cell >= -1.0)) return -1;
+  if (cell > n) return n;
+  return static_cast<int>(cell);
 }
-int OccupancyGrid::CellY(double y_m) const {
-  const double f = std::floor((y_m - origin_.y_m) / resolution_m_);
-  return static_cast<int>(std::clamp(f, -1.0, static_cast<double>(height_)));
-}
+}  // namespace
+
+int OccupancyGrid::CellX(double x_m) const { return ClampedCell((x_m - origin_.x_m) / resolution_m_, width_); }
+int OccupancyGrid::CellY(double y_m) const { return ClampedCell((y_m - origin_.y_m) / resolution_m_, height_); }
 Vec2 OccupancyGrid::CellCentre(int ix, int iy) const {
   return {origin_.x_m + (ix + 0.5) * resolution_m_, origin_.y_m + (iy + 0.5) * resolution_m_};
 }

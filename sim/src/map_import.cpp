@@ -151,11 +151,55 @@ GrayImage ReadPgm(const std::string& path, std::int64_t max_pixels) {
   return ParsePgm(ReadBytes(path), path, max_pixels);
 }
 
+namespace {
+
+// A chunk type for a message: bytes outside printable ASCII as '?'.
+std::string Printable(std::string s) {
+  for (char& c : s) {
+    if (c < 0x20 || c > 0x7e) c = '?';
+  }
+  return s;
+}
+
+// The PNG file without its iCCP, zTXt and iTXt chunks. Their contents (an
+// ICC profile, compressed text) mean nothing to a map, and libpng inflates
+// them in full while reading the header, before the pixel limit can be
+// checked. Also refused here: a chunk longer than the rest of the file, for
+// which libpng allocates (and clears) the declared length before it finds
+// the file cut short: fuzz_png's 65-byte file declared a 1.7 GB zTXt chunk
+// and took 23 s and 1.7 GB. Everything else is kept as it is (with its
+// CRC) for libpng to decode and check.
+std::string WithoutCompressedAncillaryChunks(const std::string& png, const std::string& path) {
+  if (png.size() < 8) return png;  // libpng says what is wrong
+  std::string kept = png.substr(0, 8);  // the signature
+  std::size_t at = 8;
+  while (at + 8 <= png.size()) {
+    const auto byte = [&](std::size_t k) { return static_cast<std::uint32_t>(static_cast<unsigned char>(png[k])); };
+    const std::uint32_t length = byte(at) << 24 | byte(at + 1) << 16 | byte(at + 2) << 8 | byte(at + 3);
+    const std::string type = png.substr(at + 4, 4);
+    if (static_cast<std::uint64_t>(length) + 12 > png.size() - at) {
+      throw ParseError(path, 0,
+                       "PNG: chunk '" + Printable(type) + "' at byte " + std::to_string(at) + " declares " +
+                           std::to_string(length) + " bytes of data, more than the " +
+                           std::to_string(png.size() - at - std::min<std::size_t>(12, png.size() - at)) +
+                           " left in the file (cut short?)");
+    }
+    const std::size_t size = 12 + static_cast<std::size_t>(length);
+    if (type != "iCCP" && type != "zTXt" && type != "iTXt") kept.append(png, at, size);
+    at += size;
+  }
+  kept.append(png, at, std::string::npos);
+  return kept;
+}
+
+}  // namespace
+
 GrayImage ReadPng(const std::string& path, std::int64_t max_pixels) {
+  const std::string bytes = WithoutCompressedAncillaryChunks(ReadBytes(path), path);
   png_image image;
   std::memset(&image, 0, sizeof image);
   image.version = PNG_IMAGE_VERSION;
-  if (!png_image_begin_read_from_file(&image, path.c_str())) {
+  if (!png_image_begin_read_from_memory(&image, bytes.data(), bytes.size())) {
     throw ParseError(path, 0, std::string("PNG: ") + image.message);
   }
   if (static_cast<std::int64_t>(image.width) * image.height > max_pixels) {

@@ -83,6 +83,8 @@ TEST(MapImport, PgmAndPngDecodeTheSamePixels) {
   EXPECT_EQ(p5.value, (std::vector<std::uint8_t>{0, 0, 255, 255, 0, 0, 255, 128, 255, 255, 255, 0}));
   const GrayImage p2 = ReadPgm(Fixture("tiny_p2.pgm"));
   EXPECT_EQ(p2.value[7], 136);  // 8 of maxval 15, rounded
+  // The same image with zTXt, iTXt and iCCP chunks, which are skipped.
+  EXPECT_EQ(ReadPng(Fixture("tiny_with_text.png")).value, png.value);
 }
 
 TEST(MapImport, NegateAndThresholds) {
@@ -177,6 +179,9 @@ INSTANTIATE_TEST_SUITE_P(
                       BadMap{"bad_maxval_zero.pgm", 3, "maxval = 0"},
                       BadMap{"bad_value_above_maxval.pgm", 4, "pixel value 16 exceeds maxval 15"},
                       BadMap{"bad_png.png", 0, "PNG: "},
+                      // fuzz_png: 65 bytes declaring a 1.7 GB chunk (libpng allocated it: 23 s, 1.7 GB).
+                      BadMap{"bad_png_huge_chunk.png", 0,
+                             "chunk 'zTXt' at byte 33 declares 1766015824 bytes of data, more than the 20 left"},
                       BadMap{"bad_missing_image.yaml", 3, "missing key 'image'"},
                       BadMap{"bad_resolution.yaml", 2, "resolution = -0.05; must be > 0"},
                       BadMap{"bad_resolution_text.yaml", 2, "resolution: 'fine' is not a number"},

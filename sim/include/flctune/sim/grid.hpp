@@ -75,7 +75,8 @@ class OccupancyGrid {
     if (ix < 0 || iy < 0 || ix >= width_ || iy >= height_) return;
     cells_[static_cast<std::size_t>(iy) * width_ + ix] = blocked ? 1 : 0;
   }
-  // Cell containing a world point (may be out of range).
+  // Cell containing a world point, clamped to [-1, width] ([-1, height]):
+  // out of range for a point outside the grid; -1 for NaN.
   int CellX(double x_m) const;
   int CellY(double y_m) const;
   Vec2 CellCentre(int ix, int iy) const;

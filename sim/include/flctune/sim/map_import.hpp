@@ -65,6 +65,9 @@ struct MapMetadata {
 GrayImage ReadPgm(const std::string& path, std::int64_t max_pixels = 16'000'000);
 GrayImage ParsePgm(const std::string& bytes, const std::string& file, std::int64_t max_pixels = 16'000'000);
 // Throws ParseError(path, 0, libpng's message) for a file libpng cannot read.
+// iCCP, zTXt and iTXt chunks are skipped unread (libpng would inflate them
+// whole before the pixel limit is checked), and a chunk longer than the rest
+// of the file is refused before libpng allocates it.
 GrayImage ReadPng(const std::string& path, std::int64_t max_pixels = 16'000'000);
 
 // Throws ParseError for a missing `image` or `resolution`, an unknown key, a
