@@ -160,8 +160,11 @@ Bookkeeping Bookkeeping::FromJson(const nlohmann::json& j) {
   return b;
 }
 
-void WriteCampaignCheckpoint(const fs::path& dir, nlohmann::json j, Bookkeeping& book) {
-  AppendHistory(dir, book);
+void WriteCampaignCheckpoint(const fs::path& dir, nlohmann::json j, Bookkeeping& book,
+                             const std::vector<opt::GenerationRecord>& generations,
+                             const std::function<nlohmann::json(std::size_t)>& optimizer_json) {
+  AppendHistory(dir, book, generations);
+  if (optimizer_json) j["optimizer"] = optimizer_json(book.history.generations);
   j["campaign"] = book.ToJson();
   opt::WriteCheckpointAtomic((dir / "checkpoint.json").string(), j);
 }
@@ -570,7 +573,9 @@ TuneResult RunSingle(const CampaignConfig& c, const CampaignInputs& in, const Tu
   opt::PopulationState state = [&] {
     if (!checkpoint.is_null()) {
       book = ResumeBookkeeping(dir, checkpoint.at("campaign"));
-      return opt::PopulationState::FromJson(checkpoint.at("optimizer"));
+      opt::PopulationState resumed = opt::PopulationState::FromJson(checkpoint.at("optimizer"), book.earlier_generations);
+      book.earlier_generations = {};
+      return resumed;
     }
     opt::Batch initial;
     if (c.seed_with_template) initial.push_back(in.codec.template_genome());
@@ -593,8 +598,7 @@ TuneResult RunSingle(const CampaignConfig& c, const CampaignInputs& in, const Tu
     j["method"] = opt::ToString(c.optimizer.method);
     j["generation"] = s.generation();
     j["evaluations"] = s.evaluations();
-    j["optimizer"] = s.ToJson();
-    WriteCampaignCheckpoint(dir, std::move(j), book);
+    WriteCampaignCheckpoint(dir, std::move(j), book, s.history(), [&](std::size_t from) { return s.ToJson(from); });
   };
   auto validate = [&](const std::vector<double>& genome, double training, int generation) {
     const double cost = Validate(objective, in, validation_seed, genome, book.cache);

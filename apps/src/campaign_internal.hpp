@@ -5,6 +5,7 @@
 #include <chrono>
 #include <cstdint>
 #include <filesystem>
+#include <functional>
 #include <limits>
 #include <string>
 #include <vector>
@@ -98,6 +99,9 @@ struct Bookkeeping {
   // The records above that are in DIR/history.jsonl (run_history.hpp); the
   // checkpoint holds only the rest.
   HistoryMark history;
+  // On a resume, the optimizer records read from history.jsonl, for the
+  // optimizer state's FromJson (then released).
+  std::vector<opt::GenerationRecord> earlier_generations;
 
   // A validated genome: kept when strictly better than the best so far (so
   // ties keep the earlier one).
@@ -123,11 +127,15 @@ struct Bookkeeping {
   static Bookkeeping FromJson(const nlohmann::json& j);
 };
 
-// The checkpoint of a campaign run: appends the new records of `book` to
-// history.jsonl, then writes `j` with j["campaign"] = book.ToJson() as
+// The checkpoint of a campaign run: appends the new records of `book` and of
+// the optimizer's `generations` to history.jsonl, then writes `j` with
+// j["campaign"] = book.ToJson() and, when `optimizer_json` is given,
+// j["optimizer"] = optimizer_json(records in history.jsonl) as
 // DIR/checkpoint.json (opt::WriteCheckpointAtomic). Throws std::runtime_error
 // naming the file on an I/O error; the previous checkpoint is then intact.
-void WriteCampaignCheckpoint(const fs::path& dir, nlohmann::json j, Bookkeeping& book);
+void WriteCampaignCheckpoint(const fs::path& dir, nlohmann::json j, Bookkeeping& book,
+                             const std::vector<opt::GenerationRecord>& generations = {},
+                             const std::function<nlohmann::json(std::size_t)>& optimizer_json = nullptr);
 
 // Bookkeeping::FromJson of a resumed checkpoint's "campaign", with the
 // records of DIR/history.jsonl (ReadHistory).

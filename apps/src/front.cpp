@@ -264,7 +264,9 @@ TuneResult RunFrontCampaign(const CampaignConfig& c, const CampaignInputs& in, c
   opt::Nsga2State state = [&] {
     if (!checkpoint.is_null()) {
       book = ResumeBookkeeping(dir, checkpoint.at("campaign"));
-      return opt::Nsga2State::FromJson(checkpoint.at("optimizer"));
+      opt::Nsga2State resumed = opt::Nsga2State::FromJson(checkpoint.at("optimizer"), book.earlier_generations);
+      book.earlier_generations = {};
+      return resumed;
     }
     opt::Batch initial;
     if (c.seed_with_template) initial.push_back(in.codec.template_genome());
@@ -279,8 +281,8 @@ TuneResult RunFrontCampaign(const CampaignConfig& c, const CampaignInputs& in, c
     j["method"] = "nsga2";
     j["generation"] = state.generation();
     j["evaluations"] = state.evaluations();
-    j["optimizer"] = state.ToJson();
-    WriteCampaignCheckpoint(dir, std::move(j), book);
+    WriteCampaignCheckpoint(dir, std::move(j), book, state.history(),
+                            [&](std::size_t from) { return state.ToJson(from); });
   };
   // One training noise for every generation: NSGA-II keeps parents with the
   // values they were measured with, so all values must share one noise

@@ -56,8 +56,16 @@ nlohmann::json ParseCampaignCheckpoint(const std::string& text, const std::strin
   try {
     RequireInteger(j, "generation");
     if (!j.at("fingerprint").is_string()) throw std::invalid_argument("fingerprint: expected a string");
-    internal::Bookkeeping::FromJson(j.at("campaign"));
-    if (j.contains("optimizer")) opt::PopulationState::FromJson(j.at("optimizer"));
+    const internal::Bookkeeping book = internal::Bookkeeping::FromJson(j.at("campaign"));
+    if (j.contains("optimizer")) {
+      // The optimizer's first records are in history.jsonl (checked when the
+      // resume reads it); stand-ins of the number the mark counts decode the
+      // rest here. The bound keeps a damaged count from allocating without
+      // limit: a million generations is days of the fastest campaign.
+      const std::size_t earlier = book.history.generations;
+      if (earlier > 1'000'000) throw std::invalid_argument("history: " + std::to_string(earlier) + " generations");
+      opt::PopulationState::FromJson(j.at("optimizer"), std::vector<opt::GenerationRecord>(earlier));
+    }
   } catch (const std::exception& e) {
     throw ParseError(path, 0, std::string("not a usable campaign checkpoint: ") + e.what());
   }

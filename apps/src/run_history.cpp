@@ -48,13 +48,22 @@ std::string MigrationLine(const MigrationRow& r) {
          "\n";
 }
 
+std::string GenerationLine(const opt::GenerationRecord& r) {
+  return nlohmann::json::array({"generation", r.generation, opt::EncodeDouble(r.best_f), opt::EncodeDouble(r.mean_f),
+                                opt::EncodeDouble(r.std_f), opt::EncodeDouble(r.diversity), r.evaluations,
+                                r.nonfinite_evaluations, opt::EncodeDouble(r.elapsed_s)})
+             .dump() +
+         "\n";
+}
+
 double Hex(const nlohmann::json& j) { return opt::DecodeDouble(j.get<std::string>()); }
 
 }  // namespace
 
 nlohmann::json HistoryMark::ToJson() const {
   return {{"bytes", bytes},         {"fnv1a64", opt::FormatFnv1a64(hash)}, {"log", log_rows},
-          {"incumbents", incumbents}, {"island_log", island_rows},           {"migrations", migrations}};
+          {"incumbents", incumbents}, {"island_log", island_rows},           {"migrations", migrations},
+          {"generations", generations}};
 }
 
 HistoryMark HistoryMark::FromJson(const nlohmann::json& j) {
@@ -69,10 +78,11 @@ HistoryMark HistoryMark::FromJson(const nlohmann::json& j) {
   m.incumbents = j.at("incumbents").get<std::size_t>();
   m.island_rows = j.at("island_log").get<std::size_t>();
   m.migrations = j.at("migrations").get<std::size_t>();
+  m.generations = j.at("generations").get<std::size_t>();
   return m;
 }
 
-void AppendHistory(const fs::path& dir, Bookkeeping& book) {
+void AppendHistory(const fs::path& dir, Bookkeeping& book, const std::vector<opt::GenerationRecord>& generations) {
   HistoryMark next = book.history;
   std::string text;
   const std::size_t complete_rows = book.finished ? book.log.size() : (book.log.empty() ? 0 : book.log.size() - 1);
@@ -88,6 +98,11 @@ void AppendHistory(const fs::path& dir, Bookkeeping& book) {
   }
   for (; next.migrations < book.migrations.size(); ++next.migrations) {
     text += MigrationLine(book.migrations[next.migrations]);
+  }
+  const std::size_t complete_generations =
+      book.finished ? generations.size() : (generations.empty() ? 0 : generations.size() - 1);
+  for (; next.generations < complete_generations; ++next.generations) {
+    text += GenerationLine(generations[next.generations]);
   }
   const fs::path file = dir / kHistoryFile;
   const int fd = ::open(file.c_str(), O_WRONLY | O_CREAT | O_CLOEXEC, 0644);
@@ -158,6 +173,10 @@ void ReadHistory(const fs::path& dir, Bookkeeping& book) {
       } else if (kind == "island") {
         h.island_log.push_back(IslandRow{r.at(1).get<int>(), r.at(2).get<int>(), r.at(3).get<std::uint64_t>(),
                                          Hex(r.at(4)), Hex(r.at(5)), Hex(r.at(6)), Hex(r.at(7))});
+      } else if (kind == "generation") {
+        h.earlier_generations.push_back(opt::GenerationRecord{
+            r.at(1).get<int>(), Hex(r.at(2)), Hex(r.at(3)), Hex(r.at(4)), Hex(r.at(5)), r.at(6).get<std::uint64_t>(),
+            r.at(7).get<std::uint64_t>(), Hex(r.at(8))});
       } else if (kind == "migration") {
         h.migrations.push_back(MigrationRow{r.at(1).get<int>(), r.at(2).get<int>(), r.at(3).get<std::vector<int>>(),
                                             r.at(4).get<int>(), r.at(5).get<int>(), Hex(r.at(6))});
@@ -177,7 +196,8 @@ void ReadHistory(const fs::path& dir, Bookkeeping& book) {
                              ": checksum mismatch (the file was changed or damaged after it was written)");
   }
   if (h.log.size() != mark.log_rows || h.incumbents.size() != mark.incumbents ||
-      h.island_log.size() != mark.island_rows || h.migrations.size() != mark.migrations) {
+      h.island_log.size() != mark.island_rows || h.migrations.size() != mark.migrations ||
+      h.earlier_generations.size() != mark.generations) {
     throw std::runtime_error(file.string() + ": holds other records than checkpoint.json counts");
   }
   h.log.insert(h.log.end(), book.log.begin(), book.log.end());
@@ -196,6 +216,7 @@ void ReadHistory(const fs::path& dir, Bookkeeping& book) {
   book.row_incumbent = std::move(row_incumbent);
   book.island_log = std::move(h.island_log);
   book.migrations = std::move(h.migrations);
+  book.earlier_generations = std::move(h.earlier_generations);
 }
 
 }  // namespace flctune::apps::internal

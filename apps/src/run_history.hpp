@@ -29,6 +29,9 @@
 //       ["incumbent", [gene, ...]]
 //       ["island", generation, island, evaluations, best, mean, std, diversity]
 //       ["migration", generation, island, [source, ...], received, accepted, best_received]
+//       ["generation", generation, best_f, mean_f, std_f, diversity, evaluations, nonfinite, elapsed_s]
+//     (the last kind: the optimizer state's own history, opt::GenerationRecord,
+//     which its checkpoint JSON then leaves out: PopulationState::ToJson(k)),
 //     (incumbent: the index into the incumbents of the row's incumbent; -1
 //     in island runs, which do not record them).
 #pragma once
@@ -40,6 +43,7 @@
 #include <nlohmann/json.hpp>
 
 #include "flctune/optimizers/checkpoint.hpp"
+#include "flctune/optimizers/types.hpp"
 
 namespace flctune::apps::internal {
 
@@ -53,6 +57,7 @@ struct HistoryMark {
   std::size_t incumbents = 0;
   std::size_t island_rows = 0;
   std::size_t migrations = 0;
+  std::size_t generations = 0;  // optimizer records (opt::GenerationRecord)
 
   nlohmann::json ToJson() const;
   // Throws std::runtime_error for a mark that is not one ToJson wrote.
@@ -61,15 +66,18 @@ struct HistoryMark {
 
 inline constexpr const char* kHistoryFile = "history.jsonl";
 
-// Appends to DIR/history.jsonl the records of `book` after book.history
-// (all log rows but the newest, or all of them when `book.finished`), fsyncs
-// and advances book.history. Throws std::runtime_error "DIR/history.jsonl:
-// what failed (strerror)" on an I/O error (ENOSPC included); book.history is
-// then unchanged.
-void AppendHistory(const std::filesystem::path& dir, Bookkeeping& book);
+// Appends to DIR/history.jsonl the records of `book` and of the optimizer's
+// `generations` after book.history (all log rows and optimizer records but
+// the newest, which may still change, or all of them when `book.finished`),
+// fsyncs and advances book.history. Throws std::runtime_error
+// "DIR/history.jsonl: what failed (strerror)" on an I/O error (ENOSPC
+// included); book.history is then unchanged.
+void AppendHistory(const std::filesystem::path& dir, Bookkeeping& book,
+                   const std::vector<opt::GenerationRecord>& generations);
 
 // For a resume: puts the records of the first book.history.bytes bytes of
-// DIR/history.jsonl in front of the ones `book` read from the checkpoint.
+// DIR/history.jsonl in front of the ones `book` read from the checkpoint, and
+// the optimizer records in book.earlier_generations (for FromJson).
 // Reads line by line (memory does not grow with the file). Throws
 // std::runtime_error "DIR/history.jsonl[:line]: ..." when the file is
 // missing, shorter than the mark, hashes differently, or does not hold the

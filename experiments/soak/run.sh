@@ -59,9 +59,9 @@ wait "$sampler" 2>/dev/null
 for f in best_genome.json best.fll best.fis best.fcl best.json best_controller.toml comparison.json comparison.md log.csv history.jsonl; do
   if [[ "$f" == log.csv ]]; then  # elapsed_s (the last column) is wall clock
     if cmp -s <(cut -d, -f1-6 "$out/straight/$f") <(cut -d, -f1-6 "$out/killed/$f"); then r=same; else r=DIFFERS; fi
-  elif [[ "$f" == history.jsonl ]]; then  # a log record's elapsed_s (its 8th field) is wall clock
-    if cmp -s <(sed -E 's/^(\["log"(,[^,]*){6}),[^,]*/\1/' "$out/straight/$f") \
-              <(sed -E 's/^(\["log"(,[^,]*){6}),[^,]*/\1/' "$out/killed/$f"); then r=same; else r=DIFFERS; fi
+  elif [[ "$f" == history.jsonl ]]; then  # elapsed_s of log records (8th field) and generation records (last) is wall clock
+    clockless='s/^(\["log"(,[^,]*){6}),[^,]*/\1/; s/^(\["generation".*),[^,]*\]$/\1]/'
+    if cmp -s <(sed -E "$clockless" "$out/straight/$f") <(sed -E "$clockless" "$out/killed/$f"); then r=same; else r=DIFFERS; fi
   elif cmp -s "$out/straight/$f" "$out/killed/$f"; then r=same; else r=DIFFERS; fi
   echo "$f: $r"
 done | tee "$out/compare.txt"

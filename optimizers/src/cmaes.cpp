@@ -352,10 +352,10 @@ std::vector<std::pair<Genome, double>> CmaesState::Best(int k) const {
   return internal::BestOf(population_, fitness_, k);
 }
 
-nlohmann::json CmaesState::ToJson() const {
+nlohmann::json CmaesState::ToJson(std::size_t history_from) const {
   nlohmann::json j;
   internal::StateHeaderToJson(j, kFormat, bounds_);
-  internal::ProgressToJson(j, progress_);
+  internal::ProgressToJson(j, progress_, history_from);
   j["options"] = OptionsToJson(options_);
   j["initial"] = EncodeMatrix(initial_);
   j["population"] = EncodeMatrix(population_);
@@ -377,13 +377,13 @@ nlohmann::json CmaesState::ToJson() const {
   return j;
 }
 
-CmaesState CmaesState::FromJson(const nlohmann::json& j) {
+CmaesState CmaesState::FromJson(const nlohmann::json& j, const std::vector<GenerationRecord>& earlier) {
   using namespace internal;
   const std::string owner = "CmaesState";
   const Bounds bounds = StateHeaderFromJson(j, kFormat, owner);
   const CmaesOptions options = OptionsFromJson(Field(j, "options", owner));
   CmaesState s = Start(bounds, options, DecodeMatrix(Field(j, "initial", owner), "CmaesState.initial"));
-  s.progress_ = ProgressFromJson(j, owner);
+  s.progress_ = ProgressFromJson(j, owner, earlier);
   s.population_ = DecodeMatrix(Field(j, "population", owner), "CmaesState.population");
   s.fitness_ = DecodeDoubles(Field(j, "fitness", owner), "CmaesState.fitness");
   s.mean_ = DecodeDoubles(Field(j, "mean", owner), "CmaesState.mean");

@@ -123,8 +123,11 @@ void StateHeaderToJson(nlohmann::json& j, const char* format, const Bounds& boun
 // Checks "format" and "version" and returns the bounds; throws
 // std::invalid_argument naming `owner` and the field.
 Bounds StateHeaderFromJson(const nlohmann::json& j, const char* format, const std::string& owner);
-void ProgressToJson(nlohmann::json& j, const RunProgress& p);
-RunProgress ProgressFromJson(const nlohmann::json& j, const std::string& owner);
+// history_from > 0: "history_from" and the records from that index on.
+void ProgressToJson(nlohmann::json& j, const RunProgress& p, std::size_t history_from = 0);
+// With "history_from" = k, `earlier` must hold the k records left out.
+RunProgress ProgressFromJson(const nlohmann::json& j, const std::string& owner,
+                             const std::vector<GenerationRecord>& earlier = {});
 // Equal counters, best point (NaN equal to NaN) and records (elapsed_s aside).
 bool SameProgress(const RunProgress& a, const RunProgress& b);
 // Equal lengths and values, NaN equal to NaN.

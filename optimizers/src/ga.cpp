@@ -241,10 +241,10 @@ std::vector<std::pair<Genome, double>> GaState::Best(int k) const {
   return internal::BestOf(population_, fitness_, k);
 }
 
-nlohmann::json GaState::ToJson() const {
+nlohmann::json GaState::ToJson(std::size_t history_from) const {
   nlohmann::json j;
   internal::StateHeaderToJson(j, kFormat, bounds_);
-  internal::ProgressToJson(j, progress_);
+  internal::ProgressToJson(j, progress_, history_from);
   j["options"] = OptionsToJson(options_);
   j["population"] = EncodeMatrix(population_);
   j["fitness"] = EncodeDoubles(fitness_);
@@ -252,13 +252,13 @@ nlohmann::json GaState::ToJson() const {
   return j;
 }
 
-GaState GaState::FromJson(const nlohmann::json& j) {
+GaState GaState::FromJson(const nlohmann::json& j, const std::vector<GenerationRecord>& earlier) {
   using namespace internal;
   const std::string owner = "GaState";
   const Bounds bounds = StateHeaderFromJson(j, kFormat, owner);
   const GaOptions options = OptionsFromJson(Field(j, "options", owner));
   GaState s = Start(bounds, options, DecodeMatrix(Field(j, "initial", owner), "GaState.initial"));
-  s.progress_ = ProgressFromJson(j, owner);
+  s.progress_ = ProgressFromJson(j, owner, earlier);
   s.population_ = DecodeMatrix(Field(j, "population", owner), "GaState.population");
   s.fitness_ = DecodeDoubles(Field(j, "fitness", owner), "GaState.fitness");
   const std::size_t n = static_cast<std::size_t>(options.population_size);

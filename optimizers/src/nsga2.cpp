@@ -412,10 +412,10 @@ std::vector<std::pair<Genome, ObjectiveVector>> Nsga2State::Front() const {
   return out;
 }
 
-nlohmann::json Nsga2State::ToJson() const {
+nlohmann::json Nsga2State::ToJson(std::size_t history_from) const {
   nlohmann::json j;
   internal::StateHeaderToJson(j, kFormat, bounds_);
-  internal::ProgressToJson(j, progress_);
+  internal::ProgressToJson(j, progress_, history_from);
   j["options"] = OptionsToJson(options_);
   j["population"] = EncodeMatrix(population_);
   j["objectives"] = EncodeMatrix(objectives_);
@@ -424,13 +424,13 @@ nlohmann::json Nsga2State::ToJson() const {
   return j;
 }
 
-Nsga2State Nsga2State::FromJson(const nlohmann::json& j) {
+Nsga2State Nsga2State::FromJson(const nlohmann::json& j, const std::vector<GenerationRecord>& earlier) {
   using namespace internal;
   const std::string owner = "Nsga2State";
   const Bounds bounds = StateHeaderFromJson(j, kFormat, owner);
   const Nsga2Options options = OptionsFromJson(Field(j, "options", owner));
   Nsga2State s = Start(bounds, options, DecodeMatrix(Field(j, "initial", owner), "Nsga2State.initial"));
-  s.progress_ = ProgressFromJson(j, owner);
+  s.progress_ = ProgressFromJson(j, owner, earlier);
   s.population_ = DecodeMatrix(Field(j, "population", owner), "Nsga2State.population");
   s.objectives_ = DecodeMatrix(Field(j, "objectives", owner), "Nsga2State.objectives");
   s.violations_ = DecodeDoubles(Field(j, "violations", owner), "Nsga2State.violations");

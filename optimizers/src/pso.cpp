@@ -259,10 +259,10 @@ std::vector<std::pair<Genome, double>> PsoState::Best(int k) const {
   return internal::BestOf(p_, pf_, k);
 }
 
-nlohmann::json PsoState::ToJson() const {
+nlohmann::json PsoState::ToJson(std::size_t history_from) const {
   nlohmann::json j;
   internal::StateHeaderToJson(j, kFormat, bounds_);
-  internal::ProgressToJson(j, progress_);
+  internal::ProgressToJson(j, progress_, history_from);
   j["options"] = OptionsToJson(options_);
   j["positions"] = EncodeMatrix(x_);
   j["velocities"] = EncodeMatrix(v_);
@@ -273,13 +273,13 @@ nlohmann::json PsoState::ToJson() const {
   return j;
 }
 
-PsoState PsoState::FromJson(const nlohmann::json& j) {
+PsoState PsoState::FromJson(const nlohmann::json& j, const std::vector<GenerationRecord>& earlier) {
   using namespace internal;
   const std::string owner = "PsoState";
   const Bounds bounds = StateHeaderFromJson(j, kFormat, owner);
   const PsoOptions options = OptionsFromJson(Field(j, "options", owner));
   PsoState s = Start(bounds, options, DecodeMatrix(Field(j, "initial", owner), "PsoState.initial"));
-  s.progress_ = ProgressFromJson(j, owner);
+  s.progress_ = ProgressFromJson(j, owner, earlier);
   s.x_ = DecodeMatrix(Field(j, "positions", owner), "PsoState.positions");
   s.v_ = DecodeMatrix(Field(j, "velocities", owner), "PsoState.velocities");
   s.f_ = DecodeDoubles(Field(j, "fitness", owner), "PsoState.fitness");

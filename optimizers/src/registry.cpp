@@ -21,28 +21,36 @@ const std::vector<AlgorithmEntry>& Algorithms() {
        [](const MemeticOptions& o, const Bounds& b, const Batch& initial) {
          return PopulationState(GaState::Start(b, o.ga, initial));
        },
-       [](const nlohmann::json& j) { return PopulationState(GaState::FromJson(j)); },
+       [](const nlohmann::json& j, const std::vector<GenerationRecord>& earlier) {
+         return PopulationState(GaState::FromJson(j, earlier));
+       },
        [](const MemeticOptions& o, std::size_t) { return o.ga.population_size; },
        [](MemeticOptions& o, const std::function<std::uint64_t(std::uint64_t)>& f) { o.ga.seed = f(o.ga.seed); }},
       {"pso", "PsoState", PsoState::kFormat, [](const MemeticOptions& o) { return Validate(o.pso); },
        [](const MemeticOptions& o, const Bounds& b, const Batch& initial) {
          return PopulationState(PsoState::Start(b, o.pso, initial));
        },
-       [](const nlohmann::json& j) { return PopulationState(PsoState::FromJson(j)); },
+       [](const nlohmann::json& j, const std::vector<GenerationRecord>& earlier) {
+         return PopulationState(PsoState::FromJson(j, earlier));
+       },
        [](const MemeticOptions& o, std::size_t) { return o.pso.swarm_size; },
        [](MemeticOptions& o, const std::function<std::uint64_t(std::uint64_t)>& f) { o.pso.seed = f(o.pso.seed); }},
       {"cmaes", "CmaesState", CmaesState::kFormat, [](const MemeticOptions& o) { return Validate(o.cmaes); },
        [](const MemeticOptions& o, const Bounds& b, const Batch& initial) {
          return PopulationState(CmaesState::Start(b, o.cmaes, initial));
        },
-       [](const nlohmann::json& j) { return PopulationState(CmaesState::FromJson(j)); },
+       [](const nlohmann::json& j, const std::vector<GenerationRecord>& earlier) {
+         return PopulationState(CmaesState::FromJson(j, earlier));
+       },
        [](const MemeticOptions& o, std::size_t n) { return CmaesPopulationSize(o.cmaes, n); },
        [](MemeticOptions& o, const std::function<std::uint64_t(std::uint64_t)>& f) { o.cmaes.seed = f(o.cmaes.seed); }},
       {"nsga2", "Nsga2State", Nsga2State::kFormat, [](const MemeticOptions& o) { return Validate(o.nsga2); },
        [](const MemeticOptions& o, const Bounds& b, const Batch& initial) {
          return PopulationState(Nsga2State::Start(b, o.nsga2, initial));
        },
-       [](const nlohmann::json& j) { return PopulationState(Nsga2State::FromJson(j)); },
+       [](const nlohmann::json& j, const std::vector<GenerationRecord>& earlier) {
+         return PopulationState(Nsga2State::FromJson(j, earlier));
+       },
        [](const MemeticOptions& o, std::size_t) { return o.nsga2.population_size; },
        [](MemeticOptions& o, const std::function<std::uint64_t(std::uint64_t)>& f) { o.nsga2.seed = f(o.nsga2.seed); }},
   };
@@ -66,7 +74,7 @@ const AlgorithmEntry* EntryForFormat(const std::string& format) {
 
 }  // namespace internal
 
-PopulationState PopulationState::FromJson(const nlohmann::json& j) {
+PopulationState PopulationState::FromJson(const nlohmann::json& j, const std::vector<GenerationRecord>& earlier) {
   const std::string format = j.is_object() && j.contains("format") && j.at("format").is_string()
                                  ? j.at("format").get<std::string>()
                                  : std::string();
@@ -76,7 +84,7 @@ PopulationState PopulationState::FromJson(const nlohmann::json& j) {
     for (const internal::AlgorithmEntry& a : internal::Algorithms()) known += std::string(known.empty() ? "" : ", ") + a.format;
     throw std::invalid_argument("PopulationState: format '" + format + "' is not an optimizer state (" + known + ")");
   }
-  return e->from_json(j);
+  return e->from_json(j, earlier);
 }
 
 PopulationState StartState(const MemeticOptions& options, const Bounds& bounds, const Batch& initial) {

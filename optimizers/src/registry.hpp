@@ -21,7 +21,7 @@ struct AlgorithmEntry {
   // Validates the algorithm's own options inside MemeticOptions.
   std::function<std::optional<std::string>(const MemeticOptions&)> validate;
   std::function<PopulationState(const MemeticOptions&, const Bounds&, const Batch&)> start;
-  std::function<PopulationState(const nlohmann::json&)> from_json;
+  std::function<PopulationState(const nlohmann::json&, const std::vector<GenerationRecord>&)> from_json;
   // Generation 0's batch size on `dimension` genes.
   std::function<int(const MemeticOptions&, std::size_t dimension)> initial_batch_size;
   // Sets the algorithm's seed to f(its current seed) (islands: IslandSeed).

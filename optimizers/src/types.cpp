@@ -169,23 +169,37 @@ Bounds StateHeaderFromJson(const nlohmann::json& j, const char* format, const st
                 DecodeDoubles(Field(b, "upper", owner + ".bounds"), owner + ".bounds.upper")};
 }
 
-void ProgressToJson(nlohmann::json& j, const RunProgress& p) {
+void ProgressToJson(nlohmann::json& j, const RunProgress& p, std::size_t history_from) {
   j["generation"] = p.generation;
   j["best_x"] = EncodeDoubles(p.best_x);
   j["best_f"] = EncodeDouble(p.best_f);
   j["evaluations"] = p.evaluations;
   j["nonfinite_evaluations"] = p.nonfinite;
-  j["history"] = RecordsToJson(p.history);
+  if (history_from == 0) {
+    j["history"] = RecordsToJson(p.history);
+  } else {
+    const std::size_t from = std::min(history_from, p.history.size());
+    j["history_from"] = from;
+    j["history"] = RecordsToJson(std::vector<GenerationRecord>(p.history.begin() + static_cast<std::ptrdiff_t>(from),
+                                                               p.history.end()));
+  }
 }
 
-RunProgress ProgressFromJson(const nlohmann::json& j, const std::string& owner) {
+RunProgress ProgressFromJson(const nlohmann::json& j, const std::string& owner,
+                             const std::vector<GenerationRecord>& earlier) {
   RunProgress p;
   p.generation = Get<int>(j, "generation", owner);
   p.best_x = DecodeDoubles(Field(j, "best_x", owner), owner + ".best_x");
   p.best_f = GetDouble(j, "best_f", owner);
   p.evaluations = Get<std::uint64_t>(j, "evaluations", owner);
   p.nonfinite = Get<std::uint64_t>(j, "nonfinite_evaluations", owner);
-  p.history = RecordsFromJson(Field(j, "history", owner));
+  const std::size_t from = j.contains("history_from") ? Get<std::size_t>(j, "history_from", owner) : 0;
+  if (earlier.size() != from) {
+    throw std::invalid_argument(owner + ": the history starts at record " + std::to_string(from) + ", and " +
+                                std::to_string(earlier.size()) + " earlier records were given");
+  }
+  p.history = earlier;
+  for (const GenerationRecord& r : RecordsFromJson(Field(j, "history", owner))) p.history.push_back(r);
   if (p.generation >= 0 && p.history.size() != static_cast<std::size_t>(p.generation + 1)) {
     throw std::invalid_argument(owner + ": history has " + std::to_string(p.history.size()) + " records for generation " +
                                 std::to_string(p.generation));

@@ -67,9 +67,9 @@ def test_decode_gives_best_fll(flctune, cli_run, tmp_path):
 def without_clock(name, text):
     if name == "log.csv":
         return "\n".join(",".join(line.split(",")[:-1]) for line in text.splitlines())
-    if name == "history.jsonl":  # ["log", ..., elapsed_s, incumbent]
+    if name == "history.jsonl":  # ["log", ..., elapsed_s, incumbent], ["generation", ..., elapsed_s]
         records = [json.loads(line) for line in text.splitlines()]
-        return [r[:7] + r[8:] if r[0] == "log" else r for r in records]
+        return [r[:7] + r[8:] if r[0] == "log" else r[:-1] if r[0] == "generation" else r for r in records]
     if name in ("summary.json", "checkpoint.json"):
         j = json.loads(text)
 

@@ -138,9 +138,12 @@ class CmaesState {
   const std::string& last_restart_reason() const { return restart_reason_; }
 
   // "format": "flctune.opt.cmaes_state", "version": 1; exact (hex floats).
-  nlohmann::json ToJson() const;
+  // history_from > 0 leaves out the first history_from records (a caller that
+  // keeps them elsewhere; state.hpp, "History kept elsewhere").
+  nlohmann::json ToJson(std::size_t history_from = 0) const;
   // Throws std::invalid_argument naming the field.
-  static CmaesState FromJson(const nlohmann::json& j);
+  // `earlier`: the records a ToJson(history_from) left out.
+  static CmaesState FromJson(const nlohmann::json& j, const std::vector<GenerationRecord>& earlier = {});
   friend bool operator==(const CmaesState& a, const CmaesState& b);  // all but records' elapsed_s
 
  private:

@@ -128,9 +128,12 @@ class GaState {
   std::uint64_t seed() const { return options_.seed; }
 
   // Complete state as JSON ("format": "flctune.opt.ga_state", "version": 1).
-  nlohmann::json ToJson() const;
+  // history_from > 0 leaves out the first history_from records (a caller that
+  // keeps them elsewhere; state.hpp, "History kept elsewhere").
+  nlohmann::json ToJson(std::size_t history_from = 0) const;
   // Throws std::invalid_argument naming the field when j is not a valid state.
-  static GaState FromJson(const nlohmann::json& j);
+  // `earlier`: the records a ToJson(history_from) left out.
+  static GaState FromJson(const nlohmann::json& j, const std::vector<GenerationRecord>& earlier = {});
 
   friend bool operator==(const GaState& a, const GaState& b);  // all fields except records' elapsed_s
 

@@ -166,9 +166,12 @@ class Nsga2State {
 
   // Complete state ("format": "flctune.opt.nsga2_state", "version": 1),
   // exact (hex floats); ranks and crowding are recomputed on reading.
-  nlohmann::json ToJson() const;
+  // history_from > 0 leaves out the first history_from records (a caller that
+  // keeps them elsewhere; state.hpp, "History kept elsewhere").
+  nlohmann::json ToJson(std::size_t history_from = 0) const;
   // Throws std::invalid_argument naming the field when j is not a valid state.
-  static Nsga2State FromJson(const nlohmann::json& j);
+  // `earlier`: the records a ToJson(history_from) left out.
+  static Nsga2State FromJson(const nlohmann::json& j, const std::vector<GenerationRecord>& earlier = {});
 
   friend bool operator==(const Nsga2State& a, const Nsga2State& b);  // all fields except records' elapsed_s
 

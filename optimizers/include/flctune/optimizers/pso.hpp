@@ -117,8 +117,11 @@ class PsoState {
 
   // "format": "flctune.opt.pso_state", "version": 1. FromJson throws
   // std::invalid_argument naming the field.
-  nlohmann::json ToJson() const;
-  static PsoState FromJson(const nlohmann::json& j);
+  // history_from > 0 leaves out the first history_from records (a caller that
+  // keeps them elsewhere; state.hpp, "History kept elsewhere").
+  nlohmann::json ToJson(std::size_t history_from = 0) const;
+  // `earlier`: the records a ToJson(history_from) left out.
+  static PsoState FromJson(const nlohmann::json& j, const std::vector<GenerationRecord>& earlier = {});
   friend bool operator==(const PsoState& a, const PsoState& b);  // all but records' elapsed_s
 
  private:

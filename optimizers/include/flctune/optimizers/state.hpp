@@ -14,7 +14,8 @@
 //   std::uint64_t evaluations() const, nonfinite_evaluations() const;
 //   const std::vector<GenerationRecord>& history() const;
 //   const Bounds& bounds() const; double elapsed_s() const; std::uint64_t seed() const;
-//   nlohmann::json ToJson() const;           whose "format" field is T::kFormat
+//   nlohmann::json ToJson(std::size_t history_from) const;   "format" is T::kFormat
+//   static T FromJson(const nlohmann::json&, const std::vector<GenerationRecord>& earlier);
 //   static constexpr const char* kFormat;
 // Each member of PopulationState forwards to T's, with T's documented
 // behaviour and exceptions.
@@ -75,12 +76,19 @@ class PopulationState {
   std::uint64_t seed() const { return self_->seed(); }
 
   // T's JSON, unchanged (its "format" names T).
-  nlohmann::json ToJson() const { return self_->ToJson(); }
+  //
+  // History kept elsewhere: the state's history() grows by one record a
+  // generation, and a caller that checkpoints every generation would
+  // rewrite all of it each time. ToJson(k) writes "history_from": k and only
+  // the records from k on; FromJson(j, earlier) takes the k records it left
+  // out (the campaign keeps them in its append-only history.jsonl).
+  nlohmann::json ToJson(std::size_t history_from = 0) const { return self_->ToJson(history_from); }
   // The "format" of ToJson(), e.g. "flctune.opt.ga_state".
   const char* format() const { return self_->format(); }
   // Reads any registered format. Throws std::invalid_argument naming the
   // format when none is registered, or T::FromJson's error.
-  static PopulationState FromJson(const nlohmann::json& j);
+  // `earlier`: the records ToJson(history_from) left out (history_from of them).
+  static PopulationState FromJson(const nlohmann::json& j, const std::vector<GenerationRecord>& earlier = {});
 
   // The typed state inside, or nullptr when it is not a T.
   template <class T>
@@ -113,7 +121,7 @@ class PopulationState {
     virtual const Bounds& bounds() const = 0;
     virtual double elapsed_s() const = 0;
     virtual std::uint64_t seed() const = 0;
-    virtual nlohmann::json ToJson() const = 0;
+    virtual nlohmann::json ToJson(std::size_t history_from) const = 0;
     virtual const char* format() const = 0;
   };
   template <class T>
@@ -135,7 +143,7 @@ class PopulationState {
     const Bounds& bounds() const override { return state.bounds(); }
     double elapsed_s() const override { return state.elapsed_s(); }
     std::uint64_t seed() const override { return state.seed(); }
-    nlohmann::json ToJson() const override { return state.ToJson(); }
+    nlohmann::json ToJson(std::size_t history_from) const override { return state.ToJson(history_from); }
     const char* format() const override { return T::kFormat; }
     T state;
   };
