@@ -159,9 +159,13 @@ TEST(DiskFull, DuringACheckpointWriteStopsAndResumesToTheSameBytes) {
   EXPECT_EQ(Err(d).find("optimizer failed"), std::string::npos) << Err(d);
   const nlohmann::json cp = apps::ReadCampaignCheckpoint((d / "checkpoint.json").string());  // intact
   EXPECT_FALSE(cp.at("campaign").at("finished").get<bool>());
-  // Two generations: the first in history.jsonl, the newest in the checkpoint.
+  // Two generations: the first in history.jsonl, the newest in the
+  // checkpoint; so for the optimizer's own records.
   EXPECT_EQ(cp.at("campaign").at("history").at("log").get<int>(), 1);
   EXPECT_EQ(cp.at("campaign").at("log").size(), 1u);
+  EXPECT_EQ(cp.at("campaign").at("history").at("generations").get<int>(), 1);
+  EXPECT_EQ(cp.at("optimizer").at("history_from").get<int>(), 1);
+  EXPECT_EQ(cp.at("optimizer").at("history").at("generation").size(), 1u);
   EXPECT_TRUE(Temporaries(d).empty());
   ASSERT_EQ(Tune(d, {"--resume"}), 0) << Err(d);
   test::ExpectSameOutputs(Reference(), d);

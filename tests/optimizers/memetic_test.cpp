@@ -98,6 +98,32 @@ TEST(Memetic, PeriodicRefinementResumesBitIdentically) {
   EXPECT_EQ(rest.evaluations, s_full.evaluations);
 }
 
+// ToJson(k) leaves the first k history records to the caller (the campaign
+// appends them to history.jsonl); FromJson(j, those k) is the same state.
+TEST(PopulationState, HistoryKeptElsewhereRoundTrips) {
+  const TestFunction f = TestFunction::Make(TestFunctionKind::kRosenbrock, 4);
+  for (Method m : {Method::kGa, Method::kPso, Method::kCmaes}) {
+    MemeticOptions o = WithBudget(m, 1u << 30);
+    o.stopping.max_generations = 6;
+    Problem problem(f);
+    PopulationState state = StartState(o, f.box, {});
+    Optimize(problem, state, o);
+    const std::vector<GenerationRecord>& all = state.history();
+    ASSERT_EQ(all.size(), 7u) << ToString(m);
+    const nlohmann::json j = nlohmann::json::parse(state.ToJson(4).dump());
+    EXPECT_EQ(j.at("history_from").get<int>(), 4) << ToString(m);
+    EXPECT_EQ(j.at("history").at("generation").size(), 3u) << ToString(m);
+    const std::vector<GenerationRecord> earlier(all.begin(), all.begin() + 4);
+    const PopulationState back = PopulationState::FromJson(j, earlier);
+    EXPECT_EQ(back.ToJson().dump(), state.ToJson().dump()) << ToString(m);
+    // Without the records it left out (or with too few) it is refused.
+    EXPECT_THROW(PopulationState::FromJson(j), std::invalid_argument) << ToString(m);
+    EXPECT_THROW(PopulationState::FromJson(j, {all.begin(), all.begin() + 3}), std::invalid_argument) << ToString(m);
+    // k = 0 is the whole history, as before.
+    EXPECT_FALSE(state.ToJson().contains("history_from")) << ToString(m);
+  }
+}
+
 TEST(Memetic, ValidationAndMethodMismatch) {
   MemeticOptions o = WithBudget(Method::kGaNlopt, 100);
   o.nlopt.max_evaluations = 200;
