@@ -2,8 +2,8 @@
 #   make test   install deps, configure, build (Release), run ctest
 #   make run    install deps, build, run the quick tuning campaign (it prints the comparison)
 #   make bench  build with FLCTUNE_BENCH and run the benchmarks
-#   make test-sanitize  the whole suite again under ASan + UBSan in build-sanitize/ (not yet in .ci/run:
-#               about 45 CPU-minutes to build; experiments/benchmarks/RESULTS.md, "## sanitizers")
+#   make test-sanitize  the whole suite again under ASan + UBSan (clang 14) in build-sanitize/;
+#               .ci/run runs it after `make test` (experiments/benchmarks/RESULTS.md, "## sanitizers")
 .PHONY: all deps build test test-sanitize run bench clean
 
 all: build
@@ -19,6 +19,7 @@ test: build
 	ctest --preset release
 
 test-sanitize: deps
+	@scripts/install-deps --sanitize
 	cmake --preset sanitize
 	cmake --build --preset sanitize
 	ctest --preset sanitize

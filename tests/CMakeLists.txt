@@ -16,6 +16,11 @@ set(FLCTUNE_TEST_DEFS
   FLCTUNE_ENOSPC_SHIM="$<TARGET_FILE:flctune_enospc_shim>"
   FLCTUNE_FUZZYLITE_EXAMPLES="/usr/share/doc/fuzzylite/examples")
 
+# Extra compile options for the test executables only. The sanitize preset
+# gives "-O0": test code compiles in about half the time of -O1 there, and the
+# libraries under test keep the preset's -O1 (both are instrumented alike).
+set(FLCTUNE_TEST_COMPILE_OPTIONS "" CACHE STRING "extra compile options of the test executables (the sanitize preset: -O0)")
+
 function(flctune_tests module)
   file(GLOB test_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${module}/*_test.cpp)
   foreach(source ${test_sources})
@@ -25,6 +30,7 @@ function(flctune_tests module)
     target_include_directories(${target} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
     target_link_libraries(${target} PRIVATE ${ARGN} GTest::gtest GTest::gtest_main flctune_warnings)
     target_compile_definitions(${target} PRIVATE ${FLCTUNE_TEST_DEFS})
+    target_compile_options(${target} PRIVATE ${FLCTUNE_TEST_COMPILE_OPTIONS})
     add_dependencies(${target} flctune flctune_enospc_shim)
     gtest_discover_tests(${target} TEST_PREFIX "${module}." DISCOVERY_TIMEOUT 60
                          PROPERTIES LABELS ${module})
