@@ -20,6 +20,7 @@
 #include "flctune/apps/front.hpp"
 #include "flctune/apps/run_directory.hpp"
 #include "campaign_internal.hpp"
+#include "flctune/base/json_integer.hpp"
 #include "flctune/base/atomic_file.hpp"
 #include "flctune/core/formats.hpp"
 #include "flctune/optimizers/checkpoint.hpp"
@@ -107,15 +108,15 @@ Bookkeeping Bookkeeping::FromJson(const nlohmann::json& j) {
   b.best_genome = opt::DecodeDoubles(j.at("best_genome"), "best_genome");
   b.best_validation = opt::DecodeDouble(j.at("best_validation").get<std::string>(), "best_validation");
   b.best_training = opt::DecodeDouble(j.at("best_training").get<std::string>(), "best_training");
-  b.best_generation = j.at("best_generation").get<int>();
+  b.best_generation = JsonInteger<int>(j.at("best_generation"));
   b.cache.genome = opt::DecodeDoubles(j.at("last_genome"), "last_genome");
   b.cache.cost = opt::DecodeDouble(j.at("last_validation").get<std::string>(), "last_validation");
   b.finished = j.at("finished").get<bool>();
   if (j.contains("history")) b.history = HistoryMark::FromJson(j.at("history"));  // absent in version 1
   for (const auto& r : j.at("log")) {
     LogRow row;
-    row.generation = r.at(0).get<int>();
-    row.evaluations = r.at(1).get<std::uint64_t>();
+    row.generation = JsonInteger<int>(r.at(0));
+    row.evaluations = JsonInteger<std::uint64_t>(r.at(1));
     row.best = opt::DecodeDouble(r.at(2).get<std::string>());
     row.mean = opt::DecodeDouble(r.at(3).get<std::string>());
     row.std = opt::DecodeDouble(r.at(4).get<std::string>());
@@ -125,7 +126,7 @@ Bookkeeping Bookkeeping::FromJson(const nlohmann::json& j) {
   }
   if (j.contains("incumbents")) {  // absent in checkpoints written before generalisation.csv
     for (const auto& g : j.at("incumbents")) b.incumbents.push_back(opt::DecodeDoubles(g, "incumbents"));
-    b.row_incumbent = j.at("row_incumbent").get<std::vector<int>>();
+    b.row_incumbent = JsonIntegers<int>(j.at("row_incumbent"));
     // Indices count the incumbents in history.jsonl too.
     for (int k : b.row_incumbent) {
       if (k < 0 || static_cast<std::size_t>(k) >= b.history.incumbents + b.incumbents.size()) {
@@ -135,9 +136,9 @@ Bookkeeping Bookkeeping::FromJson(const nlohmann::json& j) {
   }
   for (const auto& r : j.at("island_log")) {
     IslandRow row;
-    row.generation = r.at(0).get<int>();
-    row.island = r.at(1).get<int>();
-    row.evaluations = r.at(2).get<std::uint64_t>();
+    row.generation = JsonInteger<int>(r.at(0));
+    row.island = JsonInteger<int>(r.at(1));
+    row.evaluations = JsonInteger<std::uint64_t>(r.at(2));
     row.best = opt::DecodeDouble(r.at(3).get<std::string>());
     row.mean = opt::DecodeDouble(r.at(4).get<std::string>());
     row.std = opt::DecodeDouble(r.at(5).get<std::string>());
@@ -145,15 +146,15 @@ Bookkeeping Bookkeeping::FromJson(const nlohmann::json& j) {
     b.island_log.push_back(row);
   }
   b.champion_f = opt::DecodeDouble(j.at("champion_f").get<std::string>(), "champion_f");
-  b.champion_island = j.at("champion_island").get<int>();
-  b.archipelago_evaluations = j.at("archipelago_evaluations").get<std::uint64_t>();
+  b.champion_island = JsonInteger<int>(j.at("champion_island"));
+  b.archipelago_evaluations = JsonInteger<std::uint64_t>(j.at("archipelago_evaluations"));
   for (const auto& r : j.at("migrations")) {
     MigrationRow row;
-    row.generation = r.at(0).get<int>();
-    row.island = r.at(1).get<int>();
-    row.sources = r.at(2).get<std::vector<int>>();
-    row.received = r.at(3).get<int>();
-    row.accepted = r.at(4).get<int>();
+    row.generation = JsonInteger<int>(r.at(0));
+    row.island = JsonInteger<int>(r.at(1));
+    row.sources = JsonIntegers<int>(r.at(2));
+    row.received = JsonInteger<int>(r.at(3));
+    row.accepted = JsonInteger<int>(r.at(4));
     row.best_received = opt::DecodeDouble(r.at(5).get<std::string>());
     b.migrations.push_back(row);
   }

@@ -12,6 +12,7 @@
 #include <vector>
 
 #include "campaign_internal.hpp"
+#include "flctune/base/json_integer.hpp"
 
 namespace flctune::apps::internal {
 
@@ -69,17 +70,17 @@ nlohmann::json HistoryMark::ToJson() const {
 
 HistoryMark HistoryMark::FromJson(const nlohmann::json& j) {
   HistoryMark m;
-  m.bytes = j.at("bytes").get<std::uint64_t>();
+  m.bytes = JsonInteger<std::uint64_t>(j.at("bytes"));
   const std::string hash = j.at("fnv1a64").get<std::string>();
   char* end = nullptr;
   if (hash.size() != 24 || hash.rfind("fnv1a64:", 0) != 0) throw std::runtime_error("history: bad fnv1a64");
   m.hash = std::strtoull(hash.c_str() + 8, &end, 16);
   if (end != hash.c_str() + hash.size()) throw std::runtime_error("history: bad fnv1a64");
-  m.log_rows = j.at("log").get<std::size_t>();
-  m.incumbents = j.at("incumbents").get<std::size_t>();
-  m.island_rows = j.at("island_log").get<std::size_t>();
-  m.migrations = j.at("migrations").get<std::size_t>();
-  m.generations = j.at("generations").get<std::size_t>();
+  m.log_rows = JsonInteger<std::size_t>(j.at("log"));
+  m.incumbents = JsonInteger<std::size_t>(j.at("incumbents"));
+  m.island_rows = JsonInteger<std::size_t>(j.at("island_log"));
+  m.migrations = JsonInteger<std::size_t>(j.at("migrations"));
+  m.generations = JsonInteger<std::size_t>(j.at("generations"));
   return m;
 }
 
@@ -165,22 +166,22 @@ void ReadHistory(const fs::path& dir, Bookkeeping& book) {
       const nlohmann::json r = nlohmann::json::parse(line);
       const std::string kind = r.at(0).get<std::string>();
       if (kind == "log") {
-        h.log.push_back(LogRow{r.at(1).get<int>(), r.at(2).get<std::uint64_t>(), Hex(r.at(3)), Hex(r.at(4)),
+        h.log.push_back(LogRow{JsonInteger<int>(r.at(1)), JsonInteger<std::uint64_t>(r.at(2)), Hex(r.at(3)), Hex(r.at(4)),
                                Hex(r.at(5)), Hex(r.at(6)), Hex(r.at(7))});
-        const int k = r.at(8).get<int>();
+        const int k = JsonInteger<int>(r.at(8));
         if (k >= 0) row_incumbent.push_back(k);
       } else if (kind == "incumbent") {
         h.incumbents.push_back(opt::DecodeDoubles(r.at(1), "incumbent"));
       } else if (kind == "island") {
-        h.island_log.push_back(IslandRow{r.at(1).get<int>(), r.at(2).get<int>(), r.at(3).get<std::uint64_t>(),
+        h.island_log.push_back(IslandRow{JsonInteger<int>(r.at(1)), JsonInteger<int>(r.at(2)), JsonInteger<std::uint64_t>(r.at(3)),
                                          Hex(r.at(4)), Hex(r.at(5)), Hex(r.at(6)), Hex(r.at(7))});
       } else if (kind == "generation") {
         h.earlier_generations.push_back(opt::GenerationRecord{
-            r.at(1).get<int>(), Hex(r.at(2)), Hex(r.at(3)), Hex(r.at(4)), Hex(r.at(5)), r.at(6).get<std::uint64_t>(),
-            r.at(7).get<std::uint64_t>(), Hex(r.at(8))});
+            JsonInteger<int>(r.at(1)), Hex(r.at(2)), Hex(r.at(3)), Hex(r.at(4)), Hex(r.at(5)), JsonInteger<std::uint64_t>(r.at(6)),
+            JsonInteger<std::uint64_t>(r.at(7)), Hex(r.at(8))});
       } else if (kind == "migration") {
-        h.migrations.push_back(MigrationRow{r.at(1).get<int>(), r.at(2).get<int>(), r.at(3).get<std::vector<int>>(),
-                                            r.at(4).get<int>(), r.at(5).get<int>(), Hex(r.at(6))});
+        h.migrations.push_back(MigrationRow{JsonInteger<int>(r.at(1)), JsonInteger<int>(r.at(2)), JsonIntegers<int>(r.at(3)),
+                                            JsonInteger<int>(r.at(4)), JsonInteger<int>(r.at(5)), Hex(r.at(6))});
       } else {
         throw std::runtime_error("unknown record '" + kind + "'");
       }

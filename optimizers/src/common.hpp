@@ -10,9 +10,12 @@
 #include <numeric>
 #include <sstream>
 #include <string>
+#include <type_traits>
 #include <vector>
 
 #include <nlohmann/json.hpp>
+
+#include "flctune/base/json_integer.hpp"
 
 #include "flctune/optimizers/checkpoint.hpp"
 #include "flctune/optimizers/problem.hpp"
@@ -139,11 +142,25 @@ inline const nlohmann::json& Field(const nlohmann::json& j, const char* name, co
   return j.at(name);
 }
 template <class T>
+struct IsIntegerVector : std::false_type {};
+template <class I>
+struct IsIntegerVector<std::vector<I>> : std::bool_constant<std::is_integral_v<I> && !std::is_same_v<I, bool>> {};
+// Integers through JsonInteger: nlohmann's get<int>() of a stored float is a
+// static_cast, undefined behaviour when it does not fit (base/json_integer.hpp).
+template <class T>
 T Get(const nlohmann::json& j, const char* name, const std::string& owner) {
   const nlohmann::json& v = Field(j, name, owner);
   try {
-    return v.get<T>();
+    if constexpr (std::is_integral_v<T> && !std::is_same_v<T, bool>) {
+      return JsonInteger<T>(v);
+    } else if constexpr (IsIntegerVector<T>::value) {
+      return JsonIntegers<typename T::value_type>(v);
+    } else {
+      return v.get<T>();
+    }
   } catch (const nlohmann::json::exception& e) {
+    throw std::invalid_argument(owner + ": field '" + name + "': " + e.what());
+  } catch (const std::invalid_argument& e) {
     throw std::invalid_argument(owner + ": field '" + name + "': " + e.what());
   }
 }
