@@ -4,6 +4,7 @@
 #include <unistd.h>
 
 #include <cerrno>
+#include <cstdlib>
 #include <cstring>
 #include <fstream>
 #include <stdexcept>
@@ -11,6 +12,7 @@
 #include <vector>
 
 #include "campaign_internal.hpp"
+#include "flctune/base/json_integer.hpp"
 
 namespace flctune::apps::internal {
 
@@ -48,31 +50,41 @@ std::string MigrationLine(const MigrationRow& r) {
          "\n";
 }
 
+std::string GenerationLine(const opt::GenerationRecord& r) {
+  return nlohmann::json::array({"generation", r.generation, opt::EncodeDouble(r.best_f), opt::EncodeDouble(r.mean_f),
+                                opt::EncodeDouble(r.std_f), opt::EncodeDouble(r.diversity), r.evaluations,
+                                r.nonfinite_evaluations, opt::EncodeDouble(r.elapsed_s)})
+             .dump() +
+         "\n";
+}
+
 double Hex(const nlohmann::json& j) { return opt::DecodeDouble(j.get<std::string>()); }
 
 }  // namespace
 
 nlohmann::json HistoryMark::ToJson() const {
   return {{"bytes", bytes},         {"fnv1a64", opt::FormatFnv1a64(hash)}, {"log", log_rows},
-          {"incumbents", incumbents}, {"island_log", island_rows},           {"migrations", migrations}};
+          {"incumbents", incumbents}, {"island_log", island_rows},           {"migrations", migrations},
+          {"generations", generations}};
 }
 
 HistoryMark HistoryMark::FromJson(const nlohmann::json& j) {
   HistoryMark m;
-  m.bytes = j.at("bytes").get<std::uint64_t>();
+  m.bytes = JsonInteger<std::uint64_t>(j.at("bytes"));
   const std::string hash = j.at("fnv1a64").get<std::string>();
   char* end = nullptr;
   if (hash.size() != 24 || hash.rfind("fnv1a64:", 0) != 0) throw std::runtime_error("history: bad fnv1a64");
   m.hash = std::strtoull(hash.c_str() + 8, &end, 16);
   if (end != hash.c_str() + hash.size()) throw std::runtime_error("history: bad fnv1a64");
-  m.log_rows = j.at("log").get<std::size_t>();
-  m.incumbents = j.at("incumbents").get<std::size_t>();
-  m.island_rows = j.at("island_log").get<std::size_t>();
-  m.migrations = j.at("migrations").get<std::size_t>();
+  m.log_rows = JsonInteger<std::size_t>(j.at("log"));
+  m.incumbents = JsonInteger<std::size_t>(j.at("incumbents"));
+  m.island_rows = JsonInteger<std::size_t>(j.at("island_log"));
+  m.migrations = JsonInteger<std::size_t>(j.at("migrations"));
+  m.generations = JsonInteger<std::size_t>(j.at("generations"));
   return m;
 }
 
-void AppendHistory(const fs::path& dir, Bookkeeping& book) {
+void AppendHistory(const fs::path& dir, Bookkeeping& book, const std::vector<opt::GenerationRecord>& generations) {
   HistoryMark next = book.history;
   std::string text;
   const std::size_t complete_rows = book.finished ? book.log.size() : (book.log.empty() ? 0 : book.log.size() - 1);
@@ -88,6 +100,11 @@ void AppendHistory(const fs::path& dir, Bookkeeping& book) {
   }
   for (; next.migrations < book.migrations.size(); ++next.migrations) {
     text += MigrationLine(book.migrations[next.migrations]);
+  }
+  const std::size_t complete_generations =
+      book.finished ? generations.size() : (generations.empty() ? 0 : generations.size() - 1);
+  for (; next.generations < complete_generations; ++next.generations) {
+    text += GenerationLine(generations[next.generations]);
   }
   const fs::path file = dir / kHistoryFile;
   const int fd = ::open(file.c_str(), O_WRONLY | O_CREAT | O_CLOEXEC, 0644);
@@ -149,18 +166,22 @@ void ReadHistory(const fs::path& dir, Bookkeeping& book) {
       const nlohmann::json r = nlohmann::json::parse(line);
       const std::string kind = r.at(0).get<std::string>();
       if (kind == "log") {
-        h.log.push_back(LogRow{r.at(1).get<int>(), r.at(2).get<std::uint64_t>(), Hex(r.at(3)), Hex(r.at(4)),
+        h.log.push_back(LogRow{JsonInteger<int>(r.at(1)), JsonInteger<std::uint64_t>(r.at(2)), Hex(r.at(3)), Hex(r.at(4)),
                                Hex(r.at(5)), Hex(r.at(6)), Hex(r.at(7))});
-        const int k = r.at(8).get<int>();
+        const int k = JsonInteger<int>(r.at(8));
         if (k >= 0) row_incumbent.push_back(k);
       } else if (kind == "incumbent") {
         h.incumbents.push_back(opt::DecodeDoubles(r.at(1), "incumbent"));
       } else if (kind == "island") {
-        h.island_log.push_back(IslandRow{r.at(1).get<int>(), r.at(2).get<int>(), r.at(3).get<std::uint64_t>(),
+        h.island_log.push_back(IslandRow{JsonInteger<int>(r.at(1)), JsonInteger<int>(r.at(2)), JsonInteger<std::uint64_t>(r.at(3)),
                                          Hex(r.at(4)), Hex(r.at(5)), Hex(r.at(6)), Hex(r.at(7))});
+      } else if (kind == "generation") {
+        h.earlier_generations.push_back(opt::GenerationRecord{
+            JsonInteger<int>(r.at(1)), Hex(r.at(2)), Hex(r.at(3)), Hex(r.at(4)), Hex(r.at(5)), JsonInteger<std::uint64_t>(r.at(6)),
+            JsonInteger<std::uint64_t>(r.at(7)), Hex(r.at(8))});
       } else if (kind == "migration") {
-        h.migrations.push_back(MigrationRow{r.at(1).get<int>(), r.at(2).get<int>(), r.at(3).get<std::vector<int>>(),
-                                            r.at(4).get<int>(), r.at(5).get<int>(), Hex(r.at(6))});
+        h.migrations.push_back(MigrationRow{JsonInteger<int>(r.at(1)), JsonInteger<int>(r.at(2)), JsonIntegers<int>(r.at(3)),
+                                            JsonInteger<int>(r.at(4)), JsonInteger<int>(r.at(5)), Hex(r.at(6))});
       } else {
         throw std::runtime_error("unknown record '" + kind + "'");
       }
@@ -177,7 +198,8 @@ void ReadHistory(const fs::path& dir, Bookkeeping& book) {
                              ": checksum mismatch (the file was changed or damaged after it was written)");
   }
   if (h.log.size() != mark.log_rows || h.incumbents.size() != mark.incumbents ||
-      h.island_log.size() != mark.island_rows || h.migrations.size() != mark.migrations) {
+      h.island_log.size() != mark.island_rows || h.migrations.size() != mark.migrations ||
+      h.earlier_generations.size() != mark.generations) {
     throw std::runtime_error(file.string() + ": holds other records than checkpoint.json counts");
   }
   h.log.insert(h.log.end(), book.log.begin(), book.log.end());
@@ -196,6 +218,7 @@ void ReadHistory(const fs::path& dir, Bookkeeping& book) {
   book.row_incumbent = std::move(row_incumbent);
   book.island_log = std::move(h.island_log);
   book.migrations = std::move(h.migrations);
+  book.earlier_generations = std::move(h.earlier_generations);
 }
 
 }  // namespace flctune::apps::internal
