@@ -18,6 +18,7 @@
 #include "flctune/sim/robot_config.hpp"
 #include "flctune/sim/scenario_set.hpp"
 #include "flctune/apps/controller_file.hpp"
+#include "flctune/base/schema.hpp"
 #include "flctune/base/toml_reader.hpp"
 
 namespace flctune::apps {
@@ -246,86 +247,8 @@ void ReadOptimizer(Reader& root, CampaignConfig& c, const std::string& file) {
   }
   r.Bool("refine_at_end", m.refine_at_end);
   r.Bool("seed_with_template", c.seed_with_template);
-  if (const toml::table* gt = r.Table("ga")) {
-    Reader g(*gt, "optimizer.ga", file);
-    g.Int("population_size", m.ga.population_size);
-    g.Int("tournament_size", m.ga.tournament_size);
-    g.Double("crossover_rate", m.ga.crossover_rate);
-    g.Double("sbx_eta", m.ga.sbx_eta);
-    g.Double("sbx_variable_rate", m.ga.sbx_variable_rate);
-    g.Double("mutation_rate", m.ga.mutation_rate);
-    g.Double("mutation_eta", m.ga.mutation_eta);
-    g.Int("elites", m.ga.elites);
-    g.Double("cull_fraction", m.ga.cull_fraction);
-    g.Bool("reevaluate_elites", m.ga.reevaluate_elites);
-    g.Finish();
-    if (auto e = opt::Validate(m.ga)) throw ParseError(file, g.TableLine(), "optimizer.ga: " + *e);
-  }
-  if (const toml::table* pt = r.Table("pso")) {
-    Reader p(*pt, "optimizer.pso", file);
-    p.Int("swarm_size", m.pso.swarm_size);
-    std::string s;
-    if (p.String("variant", s)) {
-      auto v = opt::PsoVariantFromString(s);
-      if (!v) p.Fail("variant", "'" + s + "' is not a variant (constriction, inertia)");
-      m.pso.variant = *v;
-    }
-    p.Double("chi", m.pso.chi);
-    p.Double("c1", m.pso.c1);
-    p.Double("c2", m.pso.c2);
-    p.Double("inertia_start", m.pso.inertia_start);
-    p.Double("inertia_end", m.pso.inertia_end);
-    p.Int("inertia_generations", m.pso.inertia_generations);
-    if (p.String("topology", s)) {
-      auto v = opt::TopologyFromString(s);
-      if (!v) p.Fail("topology", "'" + s + "' is not a topology (gbest, ring)");
-      m.pso.topology = *v;
-    }
-    p.Int("ring_radius", m.pso.ring_radius);
-    p.Double("max_velocity_fraction", m.pso.max_velocity_fraction);
-    p.Finish();
-    if (auto e = opt::Validate(m.pso)) throw ParseError(file, p.TableLine(), "optimizer.pso: " + *e);
-  }
-  if (const toml::table* ct = r.Table("cmaes")) {
-    Reader k(*ct, "optimizer.cmaes", file);
-    k.Int("population_size", m.cmaes.population_size);
-    k.Double("sigma0", m.cmaes.sigma0);
-    k.Int("max_restarts", m.cmaes.max_restarts);
-    k.Double("population_growth", m.cmaes.population_growth);
-    k.Double("tol_fun", m.cmaes.tol_fun);
-    k.Double("tol_x", m.cmaes.tol_x);
-    k.Double("max_condition", m.cmaes.max_condition);
-    k.Finish();
-    if (auto e = opt::Validate(m.cmaes)) throw ParseError(file, k.TableLine(), "optimizer.cmaes: " + *e);
-  }
-  if (const toml::table* nt = r.Table("nsga2")) {
-    Reader k(*nt, "optimizer.nsga2", file);
-    k.Int("population_size", m.nsga2.population_size);
-    k.Double("crossover_rate", m.nsga2.crossover_rate);
-    k.Double("sbx_eta", m.nsga2.sbx_eta);
-    k.Double("sbx_variable_rate", m.nsga2.sbx_variable_rate);
-    k.Double("mutation_rate", m.nsga2.mutation_rate);
-    k.Double("mutation_eta", m.nsga2.mutation_eta);
-    k.Finish();
-    if (auto e = opt::Validate(m.nsga2)) throw ParseError(file, k.TableLine(), "optimizer.nsga2: " + *e);
-  }
-  if (const toml::table* nt = r.Table("nlopt")) {
-    Reader n(*nt, "optimizer.nlopt", file);
-    std::string s;
-    if (n.String("algorithm", s)) {
-      auto a = opt::LocalAlgorithmFromString(s);
-      if (!a) n.Fail("algorithm", "'" + s + "' is not an algorithm (bobyqa, sbplx, neldermead, cobyla)");
-      m.nlopt.algorithm = *a;
-    }
-    n.Int("max_evaluations", m.nlopt.max_evaluations);
-    n.Double("ftol_rel", m.nlopt.ftol_rel);
-    n.Double("xtol_rel", m.nlopt.xtol_rel);
-    n.Double("initial_step_fraction", m.nlopt.initial_step_fraction);
-    n.Double("max_wall_time_s", m.nlopt.max_wall_time_s);
-    n.Bool("reevaluate_start", m.nlopt.reevaluate_start);
-    n.Finish();
-    if (auto e = opt::Validate(m.nlopt)) throw ParseError(file, n.TableLine(), "optimizer.nlopt: " + *e);
-  }
+  opt::ReadAlgorithmTables(r, m);
+  base::ReadTable(r, opt::NloptOptionsSchema(), m.nlopt);
   r.Finish();
 }
 
@@ -333,26 +256,8 @@ void ReadBudget(Reader& root, CampaignConfig& c, const std::string& file) {
   opt::StoppingOptions& s = c.optimizer.stopping;
   s.max_generations = 30;
   const toml::table* t = root.Table("budget");
-  int evaluations_line = 0;
-  if (t) {
-    Reader r(*t, "budget", file);
-    if (r.Int("generations", s.max_generations)) {
-      Require(r, "generations", s.max_generations >= 0, "must be >= 0", std::to_string(s.max_generations));
-    }
-    r.UInt64("evaluations", s.max_evaluations);
-    evaluations_line = r.Line("evaluations");
-    if (r.Double("wall_time_s", s.max_wall_time_s)) {
-      Require(r, "wall_time_s", s.max_wall_time_s >= 0, "must be >= 0 (0 = unlimited)", Num(s.max_wall_time_s));
-    }
-    if (r.Int("stagnation_generations", s.stagnation_generations)) {
-      Require(r, "stagnation_generations", s.stagnation_generations >= 0, "must be >= 0",
-              std::to_string(s.stagnation_generations));
-    }
-    r.Double("stagnation_tolerance", s.stagnation_tolerance);
-    r.Double("target_cost", s.target_f);
-    r.Finish();
-    if (auto e = opt::Validate(s)) throw ParseError(file, r.TableLine(), "budget: " + *e);
-  }
+  base::ReadTable(root, opt::StoppingOptionsSchema(), s);
+  const int evaluations_line = t ? Reader(*t, "budget", file).Line("evaluations") : 0;
   // An impossible budget: the initial population alone (plus the end
   // refinement's reserved share) does not fit.
   if (s.max_evaluations > 0) {
@@ -519,10 +424,7 @@ CampaignConfig ParseCampaign(const std::string& text, const std::string& file, c
                          opt::ToString(c.optimizer.method) + "\")");
   }
   ReadBudget(r, c, file);
-  c.optimizer.ga.seed = c.seed;
-  c.optimizer.pso.seed = c.seed;
-  c.optimizer.cmaes.seed = c.seed;
-  c.optimizer.nsga2.seed = c.seed;
+  opt::SetSeeds(c.optimizer, c.seed);
   if (const toml::table* rt = r.Table("report")) {
     Reader rep(*rt, "report", file);
     if (rep.Int("trajectories", c.report_trajectories)) {
@@ -531,18 +433,9 @@ CampaignConfig ParseCampaign(const std::string& text, const std::string& file, c
     }
     rep.Finish();
   }
-  if (const toml::table* it = r.Table("islands")) {
-    Reader isl(*it, "islands", file);
-    isl.Int("migration_interval", c.islands.migration_interval);
-    isl.Int("migrants", c.islands.migrants);
-    std::string topology;
-    if (isl.String("topology", topology)) {
-      auto t = opt::MigrationTopologyFromString(topology);
-      if (!t) isl.Fail("topology", "'" + topology + "' is not a topology (ring, fully_connected)");
-      c.islands.topology = *t;
-    }
-    isl.Finish();
-    if (auto e = opt::Validate(c.islands, InitialBatchSize(c))) throw ParseError(file, isl.TableLine(), "islands: " + *e);
+  if (base::ReadTable(r, opt::IslandOptionsSchema(), c.islands)) {
+    Reader isl(*r.Table("islands"), "islands", file);
+    if (auto e = opt::Validate(c.islands, InitialBatchSize(c))) throw ParseError(file, isl.Line("migrants"), "islands: " + *e);
   }
   r.Allow({"tunable", "fitness", "optimizer", "budget", "report", "scenarios",
            "islands"});
@@ -693,38 +586,11 @@ std::string WriteResolvedCampaign(const CampaignConfig& c, bool include_threads)
   const opt::MemeticOptions& m = c.optimizer;
   o << "\n[optimizer]\nmethod = " << Quote(opt::ToString(m.method)) << "\nrefine_every = " << m.refine_every
     << "\nrefine_at_end = " << B(m.refine_at_end) << "\nseed_with_template = " << B(c.seed_with_template) << "\n";
-  o << "\n[optimizer.ga]\npopulation_size = " << m.ga.population_size << "\ntournament_size = " << m.ga.tournament_size
-    << "\ncrossover_rate = " << F(m.ga.crossover_rate) << "\nsbx_eta = " << F(m.ga.sbx_eta)
-    << "\nsbx_variable_rate = " << F(m.ga.sbx_variable_rate) << "\nmutation_rate = " << F(m.ga.mutation_rate)
-    << "\nmutation_eta = " << F(m.ga.mutation_eta) << "\nelites = " << m.ga.elites
-    << "\ncull_fraction = " << F(m.ga.cull_fraction) << "\nreevaluate_elites = " << B(m.ga.reevaluate_elites) << "\n";
-  o << "\n[optimizer.pso]\nswarm_size = " << m.pso.swarm_size << "\nvariant = " << Quote(opt::ToString(m.pso.variant))
-    << "\nchi = " << F(m.pso.chi) << "\nc1 = " << F(m.pso.c1) << "\nc2 = " << F(m.pso.c2)
-    << "\ninertia_start = " << F(m.pso.inertia_start) << "\ninertia_end = " << F(m.pso.inertia_end)
-    << "\ninertia_generations = " << m.pso.inertia_generations << "\ntopology = " << Quote(opt::ToString(m.pso.topology))
-    << "\nring_radius = " << m.pso.ring_radius << "\nmax_velocity_fraction = " << F(m.pso.max_velocity_fraction) << "\n";
-  o << "\n[optimizer.cmaes]\npopulation_size = " << m.cmaes.population_size << "\nsigma0 = " << F(m.cmaes.sigma0)
-    << "\nmax_restarts = " << m.cmaes.max_restarts << "\npopulation_growth = " << F(m.cmaes.population_growth)
-    << "\ntol_fun = " << F(m.cmaes.tol_fun) << "\ntol_x = " << F(m.cmaes.tol_x)
-    << "\nmax_condition = " << F(m.cmaes.max_condition) << "\n";
-  if (m.method == opt::Method::kNsga2) {  // likewise only for nsga2 runs
-    o << "\n[optimizer.nsga2]\npopulation_size = " << m.nsga2.population_size
-      << "\ncrossover_rate = " << F(m.nsga2.crossover_rate) << "\nsbx_eta = " << F(m.nsga2.sbx_eta)
-      << "\nsbx_variable_rate = " << F(m.nsga2.sbx_variable_rate) << "\nmutation_rate = " << F(m.nsga2.mutation_rate)
-      << "\nmutation_eta = " << F(m.nsga2.mutation_eta) << "\n";
-  }
-  o << "\n[optimizer.nlopt]\nalgorithm = " << Quote(opt::ToString(m.nlopt.algorithm))
-    << "\nmax_evaluations = " << m.nlopt.max_evaluations << "\nftol_rel = " << F(m.nlopt.ftol_rel)
-    << "\nxtol_rel = " << F(m.nlopt.xtol_rel) << "\ninitial_step_fraction = " << F(m.nlopt.initial_step_fraction)
-    << "\nmax_wall_time_s = " << F(m.nlopt.max_wall_time_s) << "\n";
-  if (m.nlopt.reevaluate_start) o << "reevaluate_start = true\n";  // only when set: older fingerprints unchanged
-  const opt::StoppingOptions& s = m.stopping;
-  o << "\n[budget]\ngenerations = " << s.max_generations << "\nevaluations = " << s.max_evaluations
-    << "\nwall_time_s = " << F(s.max_wall_time_s) << "\nstagnation_generations = " << s.stagnation_generations
-    << "\nstagnation_tolerance = " << F(s.stagnation_tolerance) << "\ntarget_cost = " << F(s.target_f) << "\n";
+  opt::WriteAlgorithmTables(o, m);
+  base::WriteTable(o, opt::NloptOptionsSchema(), m.nlopt);
+  base::WriteTable(o, opt::StoppingOptionsSchema(), m.stopping);
   o << "\n[report]\ntrajectories = " << c.report_trajectories << "\n";
-  o << "\n[islands]\nmigration_interval = " << c.islands.migration_interval << "\nmigrants = " << c.islands.migrants
-    << "\ntopology = " << Quote(opt::ToString(c.islands.topology)) << "\n";
+  base::WriteTable(o, opt::IslandOptionsSchema(), c.islands);
   return o.str();
 }
 

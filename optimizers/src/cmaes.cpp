@@ -1,6 +1,7 @@
 // CMA-ES with IPOP restarts (cmaes.hpp has the model). Eigen is used
 // single-threaded so that results never depend on OpenMP's thread count.
 #define EIGEN_DONT_PARALLELIZE
+#include "flctune/base/schema.hpp"
 #include "flctune/optimizers/cmaes.hpp"
 
 #include <algorithm>
@@ -87,23 +88,30 @@ CmaesOptions OptionsFromJson(const nlohmann::json& j) {
 }
 }  // namespace
 
-std::optional<std::string> Validate(const CmaesOptions& o) {
-  auto finite_nonneg = [](double v) { return v >= 0 && std::isfinite(v); };
-  if (o.population_size != 0 && o.population_size < 4) {
-    return "CmaesOptions::population_size = " + std::to_string(o.population_size) + "; must be 0 (automatic) or >= 4";
-  }
-  if (!(o.sigma0 > 0 && o.sigma0 <= 1)) return "CmaesOptions::sigma0 = " + Str(o.sigma0) + "; must be in (0, 1]";
-  if (o.max_restarts < 0) return "CmaesOptions::max_restarts = " + std::to_string(o.max_restarts) + "; must be >= 0";
-  if (!(o.population_growth >= 1 && o.population_growth <= 10)) {
-    return "CmaesOptions::population_growth = " + Str(o.population_growth) + "; must be in [1, 10]";
-  }
-  if (!finite_nonneg(o.tol_fun)) return "CmaesOptions::tol_fun = " + Str(o.tol_fun) + "; must be finite and >= 0";
-  if (!finite_nonneg(o.tol_x)) return "CmaesOptions::tol_x = " + Str(o.tol_x) + "; must be finite and >= 0";
-  if (!(o.max_condition > 1) || std::isnan(o.max_condition)) {
-    return "CmaesOptions::max_condition = " + Str(o.max_condition) + "; must be > 1";
-  }
-  return std::nullopt;
+const base::Schema<CmaesOptions>& CmaesOptionsSchema() {
+  using C = CmaesOptions;
+  using namespace base;
+  static const Schema<C> s{
+      "optimizer.cmaes",
+      "CmaesOptions",
+      {IntegerRule<C>("population_size", &C::population_size, "0 (automatic) or >= 4",
+                      [](const C& o) -> std::optional<std::string> {
+                        if (o.population_size == 0 || o.population_size >= 4) return std::nullopt;
+                        return std::string("0 (automatic) or >= 4");
+                      },
+                      "samples per generation of the first run; 0 = 4 + floor(3 ln n)"),
+       Number<C>("sigma0", &C::sigma0, "", Above(0).AtMost(1), "initial step size as a fraction of each box width"),
+       Integer<C>("max_restarts", &C::max_restarts, AtLeast(0), "IPOP restarts at most; 0 = a single run"),
+       Number<C>("population_growth", &C::population_growth, "", Between(1, 10), "population multiplier per restart"),
+       Number<C>("tol_fun", &C::tol_fun, "", AtLeast(0).Finite(), "restart when the recent best values lie within this"),
+       Number<C>("tol_x", &C::tol_x, "", AtLeast(0).Finite(), "restart when the distribution is narrower (box units)"),
+       Number<C>("max_condition", &C::max_condition, "", Above(1).OrInfinite(),
+                 "restart when the condition number of C exceeds this")},
+      {}};
+  return s;
 }
+
+std::optional<std::string> Validate(const CmaesOptions& o) { return CmaesOptionsSchema().Validate(o); }
 
 Specs CmaesSpecs() { return Specs{true, false, true, true}; }
 

@@ -8,6 +8,7 @@
 #include "common.hpp"
 #include "variation.hpp"
 #include "flctune/base/random.hpp"
+#include "flctune/base/schema.hpp"
 
 namespace flctune::opt {
 
@@ -15,7 +16,6 @@ namespace {
 using internal::Chance;
 using internal::PolynomialMutation;
 using internal::SbxVariable;
-using internal::Str;
 using internal::UniformGenome;
 
 constexpr double kInf = std::numeric_limits<double>::infinity();
@@ -57,36 +57,41 @@ GaOptions OptionsFromJson(const nlohmann::json& j) {
 }
 }  // namespace
 
-std::optional<std::string> Validate(const GaOptions& o) {
-  auto in01 = [](double v) { return v >= 0.0 && v <= 1.0; };
-  if (o.population_size < 4) {
-    return "GaOptions::population_size = " + std::to_string(o.population_size) + "; must be >= 4";
-  }
-  if (o.tournament_size < 1 || o.tournament_size > o.population_size) {
-    return "GaOptions::tournament_size = " + std::to_string(o.tournament_size) + "; must be in [1, population_size = " +
-           std::to_string(o.population_size) + "]";
-  }
-  if (!in01(o.crossover_rate)) return "GaOptions::crossover_rate = " + Str(o.crossover_rate) + "; must be in [0, 1]";
-  if (!(o.sbx_eta > 0) || std::isinf(o.sbx_eta)) return "GaOptions::sbx_eta = " + Str(o.sbx_eta) + "; must be finite and > 0";
-  if (!in01(o.sbx_variable_rate)) {
-    return "GaOptions::sbx_variable_rate = " + Str(o.sbx_variable_rate) + "; must be in [0, 1]";
-  }
-  if (!(o.mutation_rate <= 1.0) || std::isnan(o.mutation_rate)) {
-    return "GaOptions::mutation_rate = " + Str(o.mutation_rate) + "; must be <= 1 (<= 0 means 1/n)";
-  }
-  if (!(o.mutation_eta > 0) || std::isinf(o.mutation_eta)) {
-    return "GaOptions::mutation_eta = " + Str(o.mutation_eta) + "; must be finite and > 0";
-  }
-  if (!(o.cull_fraction >= 0.0 && o.cull_fraction <= 0.5)) {
-    return "GaOptions::cull_fraction = " + Str(o.cull_fraction) + "; must be in [0, 0.5]";
-  }
-  if (o.elites < 0 || o.elites + Immigrants(o) > o.population_size - 2) {
-    return "GaOptions::elites = " + std::to_string(o.elites) + "; must be >= 0 and leave at least 2 children (" +
-           "population_size " + std::to_string(o.population_size) + " - immigrants " +
-           std::to_string(Immigrants(o)) + " - elites >= 2)";
-  }
-  return std::nullopt;
+const base::Schema<GaOptions>& GaOptionsSchema() {
+  using G = GaOptions;
+  using namespace base;
+  static const Schema<G> s{
+      "optimizer.ga",
+      "GaOptions",
+      {Integer<G>("population_size", &G::population_size, AtLeast(4), "individuals per generation"),
+       IntegerRule<G>("tournament_size", &G::tournament_size, "in [1, population_size]",
+                      [](const G& o) -> std::optional<std::string> {
+                        if (o.tournament_size >= 1 && o.tournament_size <= o.population_size) return std::nullopt;
+                        return "in [1, population_size = " + std::to_string(o.population_size) + "]";
+                      },
+                      "contestants per tournament, drawn with replacement"),
+       Number<G>("crossover_rate", &G::crossover_rate, "", Between(0, 1), "probability that a pair is recombined by SBX"),
+       Number<G>("sbx_eta", &G::sbx_eta, "", Above(0).Finite(), "SBX distribution index: large = children near parents"),
+       Number<G>("sbx_variable_rate", &G::sbx_variable_rate, "", Between(0, 1),
+                 "probability that SBX touches each variable of a recombined pair"),
+       Number<G>("mutation_rate", &G::mutation_rate, "", AtMostR(1).Note("<= 0 means 1/n"),
+                 "per-variable mutation probability"),
+       Number<G>("mutation_eta", &G::mutation_eta, "", Above(0).Finite(), "polynomial mutation distribution index"),
+       IntegerRule<G>("elites", &G::elites, "in [0, population_size - immigrants - 2]",
+                      [](const G& o) -> std::optional<std::string> {
+                        if (o.elites >= 0 && o.elites + Immigrants(o) <= o.population_size - 2) return std::nullopt;
+                        return ">= 0 and leave at least 2 children (population_size " + std::to_string(o.population_size) +
+                               " - immigrants " + std::to_string(Immigrants(o)) + " - elites >= 2)";
+                      },
+                      "best individuals copied unchanged to the next generation"),
+       Number<G>("cull_fraction", &G::cull_fraction, "", Between(0, 0.5),
+                 "fraction replaced each generation by uniform random immigrants"),
+       Flag<G>("reevaluate_elites", &G::reevaluate_elites, "re-evaluate the elites every generation (noisy fitness)")},
+      {}};
+  return s;
 }
+
+std::optional<std::string> Validate(const GaOptions& o) { return GaOptionsSchema().Validate(o); }
 
 Specs GaSpecs() { return Specs{true, false, true, true}; }
 

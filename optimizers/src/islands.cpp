@@ -7,6 +7,7 @@
 #include <stdexcept>
 #include <tuple>
 
+#include "flctune/base/schema.hpp"
 #include "flctune/base/random.hpp"
 #include "memetic_hooks.hpp"
 #include "registry.hpp"
@@ -222,11 +223,24 @@ std::optional<MigrationTopology> MigrationTopologyFromString(const std::string& 
   return std::nullopt;
 }
 
+const base::Schema<IslandOptions>& IslandOptionsSchema() {
+  using I = IslandOptions;
+  using namespace base;
+  static const Schema<I> s{
+      "islands",
+      "IslandOptions",
+      {Integer<I>("migration_interval", &I::migration_interval, AtLeast(1), "generations between migrations"),
+       Integer<I>("migrants", &I::migrants, AtLeast(1), "individuals each island sends per migration"),
+       Choice<I, MigrationTopology>("topology", &I::topology,
+                                    {{ToString(MigrationTopology::kRing), MigrationTopology::kRing},
+                                     {ToString(MigrationTopology::kFullyConnected), MigrationTopology::kFullyConnected}},
+                                    "who receives an island's migrants")},
+      {}};
+  return s;
+}
+
 std::optional<std::string> Validate(const IslandOptions& o, int population) {
-  if (o.migration_interval < 1) {
-    return "IslandOptions::migration_interval = " + std::to_string(o.migration_interval) + "; must be >= 1";
-  }
-  if (o.migrants < 1) return "IslandOptions::migrants = " + std::to_string(o.migrants) + "; must be >= 1";
+  if (auto e = IslandOptionsSchema().Validate(o)) return e;
   if (population > 0 && o.migrants >= population) {
     return "IslandOptions::migrants = " + std::to_string(o.migrants) + "; must be < the population size " +
            std::to_string(population) + " (an island cannot replace its whole population)";

@@ -7,6 +7,7 @@
 #include <limits>
 #include <nlopt.hpp>
 
+#include "flctune/base/schema.hpp"
 #include "common.hpp"
 
 namespace flctune::opt {
@@ -71,21 +72,33 @@ std::optional<LocalAlgorithm> LocalAlgorithmFromString(const std::string& s) {
   return std::nullopt;
 }
 
-std::optional<std::string> Validate(const NloptOptions& o) {
-  using internal::Str;
-  if (o.max_evaluations < 1) {
-    return "NloptOptions::max_evaluations = " + std::to_string(o.max_evaluations) + "; must be >= 1";
-  }
-  if (!(o.ftol_rel >= 0) || std::isinf(o.ftol_rel)) return "NloptOptions::ftol_rel = " + Str(o.ftol_rel) + "; must be finite and >= 0";
-  if (!(o.xtol_rel >= 0) || std::isinf(o.xtol_rel)) return "NloptOptions::xtol_rel = " + Str(o.xtol_rel) + "; must be finite and >= 0";
-  if (!(o.initial_step_fraction > 0 && o.initial_step_fraction <= 1)) {
-    return "NloptOptions::initial_step_fraction = " + Str(o.initial_step_fraction) + "; must be in (0, 1]";
-  }
-  if (!(o.max_wall_time_s >= 0) || std::isinf(o.max_wall_time_s)) {
-    return "NloptOptions::max_wall_time_s = " + Str(o.max_wall_time_s) + "; must be finite and >= 0 (0 = off)";
-  }
-  return std::nullopt;
+const base::Schema<NloptOptions>& NloptOptionsSchema() {
+  using O = NloptOptions;
+  using namespace base;
+  static const Schema<O> s{
+      "optimizer.nlopt",
+      "NloptOptions",
+      {Choice<O, LocalAlgorithm>("algorithm", &O::algorithm,
+                                 {{ToString(LocalAlgorithm::kBobyqa), LocalAlgorithm::kBobyqa},
+                                  {ToString(LocalAlgorithm::kSbplx), LocalAlgorithm::kSbplx},
+                                  {ToString(LocalAlgorithm::kNelderMead), LocalAlgorithm::kNelderMead},
+                                  {ToString(LocalAlgorithm::kCobyla), LocalAlgorithm::kCobyla}},
+                                 "NLopt's derivative-free local algorithm"),
+       Integer<O>("max_evaluations", &O::max_evaluations, AtLeast(1), "evaluations of one refinement at most"),
+       Number<O>("ftol_rel", &O::ftol_rel, "", AtLeast(0).Finite(), "stop when f changes by less (relative)"),
+       Number<O>("xtol_rel", &O::xtol_rel, "", AtLeast(0).Finite(), "stop when x changes by less (relative)"),
+       Number<O>("initial_step_fraction", &O::initial_step_fraction, "", Above(0).AtMost(1),
+                 "first step as a fraction of each box width"),
+       Number<O>("max_wall_time_s", &O::max_wall_time_s, "s", AtLeast(0).Finite().Note("0 = off"),
+                 "wall time of one refinement at most"),
+       // Added after campaigns were fingerprinted: written only when set.
+       Flag<O>("reevaluate_start", &O::reevaluate_start, "re-measure the start point on the refinement's scenarios")
+           .WrittenWhen([](const O& o) { return o.reevaluate_start; })},
+      {}};
+  return s;
 }
+
+std::optional<std::string> Validate(const NloptOptions& o) { return NloptOptionsSchema().Validate(o); }
 
 Specs NloptSpecs() { return Specs{true, false, true, false}; }
 

@@ -7,6 +7,7 @@
 #include <numeric>
 #include <stdexcept>
 
+#include "flctune/base/schema.hpp"
 #include "common.hpp"
 #include "flctune/base/random.hpp"
 #include "flctune/optimizers/checkpoint.hpp"
@@ -77,26 +78,32 @@ std::vector<std::size_t> Survivors(const std::vector<ObjectiveVector>& points, c
 }
 }  // namespace
 
+const base::Schema<Nsga2Options>& Nsga2OptionsSchema() {
+  using N = Nsga2Options;
+  using namespace base;
+  static const Schema<N> s{
+      "optimizer.nsga2",
+      "Nsga2Options",
+      {IntegerRule<N>("population_size", &N::population_size, "a multiple of 4",
+                      [](const N& o) -> std::optional<std::string> {
+                        if (o.population_size >= 4 && o.population_size % 4 == 0) return std::nullopt;
+                        return std::string("a multiple of 4");
+                      },
+                      "individuals per generation"),
+       Number<N>("crossover_rate", &N::crossover_rate, "", Between(0, 1), "probability that a pair is recombined by SBX"),
+       Number<N>("sbx_eta", &N::sbx_eta, "", Above(0).Finite(), "SBX distribution index"),
+       Number<N>("sbx_variable_rate", &N::sbx_variable_rate, "", Between(0, 1),
+                 "probability that SBX touches each variable of a recombined pair"),
+       Number<N>("mutation_rate", &N::mutation_rate, "", AtMostR(1).Note("<= 0 means 1/n"),
+                 "per-variable mutation probability"),
+       Number<N>("mutation_eta", &N::mutation_eta, "", Above(0).Finite(), "polynomial mutation distribution index")},
+      {}};
+  return s;
+}
+
 std::optional<std::string> Validate(const Nsga2Options& o) {
-  auto in01 = [](double v) { return v >= 0.0 && v <= 1.0; };
-  if (o.population_size < 4 || o.population_size % 4 != 0) {
-    return "Nsga2Options::population_size = " + std::to_string(o.population_size) + "; must be a multiple of 4";
-  }
   if (o.objectives < 1) return "Nsga2Options::objectives = " + std::to_string(o.objectives) + "; must be >= 1";
-  if (!in01(o.crossover_rate)) return "Nsga2Options::crossover_rate = " + Str(o.crossover_rate) + "; must be in [0, 1]";
-  if (!(o.sbx_eta > 0) || std::isinf(o.sbx_eta)) {
-    return "Nsga2Options::sbx_eta = " + Str(o.sbx_eta) + "; must be finite and > 0";
-  }
-  if (!in01(o.sbx_variable_rate)) {
-    return "Nsga2Options::sbx_variable_rate = " + Str(o.sbx_variable_rate) + "; must be in [0, 1]";
-  }
-  if (!(o.mutation_rate <= 1.0) || std::isnan(o.mutation_rate)) {
-    return "Nsga2Options::mutation_rate = " + Str(o.mutation_rate) + "; must be <= 1 (<= 0 means 1/n)";
-  }
-  if (!(o.mutation_eta > 0) || std::isinf(o.mutation_eta)) {
-    return "Nsga2Options::mutation_eta = " + Str(o.mutation_eta) + "; must be finite and > 0";
-  }
-  return std::nullopt;
+  return Nsga2OptionsSchema().Validate(o);
 }
 
 bool ConstrainedDominates(const ObjectiveVector& a, double violation_a, const ObjectiveVector& b,

@@ -5,6 +5,7 @@
 #include <limits>
 #include <stdexcept>
 
+#include "flctune/base/schema.hpp"
 #include "common.hpp"
 #include "flctune/base/random.hpp"
 
@@ -66,30 +67,43 @@ std::optional<Topology> TopologyFromString(const std::string& s) {
   return std::nullopt;
 }
 
-std::optional<std::string> Validate(const PsoOptions& o) {
-  auto finite_nonneg = [](double v) { return v >= 0 && std::isfinite(v); };
-  if (o.swarm_size < 2) return "PsoOptions::swarm_size = " + std::to_string(o.swarm_size) + "; must be >= 2";
-  if (!(o.chi > 0 && o.chi <= 1)) return "PsoOptions::chi = " + Str(o.chi) + "; must be in (0, 1]";
-  if (!finite_nonneg(o.c1)) return "PsoOptions::c1 = " + Str(o.c1) + "; must be finite and >= 0";
-  if (!finite_nonneg(o.c2)) return "PsoOptions::c2 = " + Str(o.c2) + "; must be finite and >= 0";
-  if (!(o.inertia_start >= 0 && o.inertia_start <= 1.2)) {
-    return "PsoOptions::inertia_start = " + Str(o.inertia_start) + "; must be in [0, 1.2]";
-  }
-  if (!(o.inertia_end >= 0 && o.inertia_end <= 1.2)) {
-    return "PsoOptions::inertia_end = " + Str(o.inertia_end) + "; must be in [0, 1.2]";
-  }
-  if (o.inertia_generations < 1) {
-    return "PsoOptions::inertia_generations = " + std::to_string(o.inertia_generations) + "; must be >= 1";
-  }
-  if (o.topology == Topology::kRing && (o.ring_radius < 1 || 2 * o.ring_radius > o.swarm_size)) {
-    return "PsoOptions::ring_radius = " + std::to_string(o.ring_radius) + "; must be in [1, swarm_size / 2 = " +
-           std::to_string(o.swarm_size / 2) + "]";
-  }
-  if (!(o.max_velocity_fraction > 0 && o.max_velocity_fraction <= 1)) {
-    return "PsoOptions::max_velocity_fraction = " + Str(o.max_velocity_fraction) + "; must be in (0, 1]";
-  }
-  return std::nullopt;
+const base::Schema<PsoOptions>& PsoOptionsSchema() {
+  using P = PsoOptions;
+  using namespace base;
+  static const Schema<P> s{
+      "optimizer.pso",
+      "PsoOptions",
+      {Integer<P>("swarm_size", &P::swarm_size, AtLeast(2), "particles"),
+       Choice<P, PsoVariant>("variant", &P::variant,
+                             {{ToString(PsoVariant::kConstriction), PsoVariant::kConstriction},
+                              {ToString(PsoVariant::kInertia), PsoVariant::kInertia}},
+                             "velocity update: Clerc's constriction or an inertia weight schedule"),
+       Number<P>("chi", &P::chi, "", Above(0).AtMost(1), "constriction factor (constriction)"),
+       Number<P>("c1", &P::c1, "", AtLeast(0).Finite(), "cognitive acceleration"),
+       Number<P>("c2", &P::c2, "", AtLeast(0).Finite(), "social acceleration"),
+       Number<P>("inertia_start", &P::inertia_start, "", Between(0, 1.2), "inertia weight at generation 0 (inertia)"),
+       Number<P>("inertia_end", &P::inertia_end, "", Between(0, 1.2), "inertia weight from inertia_generations on"),
+       Integer<P>("inertia_generations", &P::inertia_generations, AtLeast(1),
+                  "generations over which w goes from inertia_start to inertia_end"),
+       Choice<P, Topology>("topology", &P::topology,
+                           {{ToString(Topology::kGlobalBest), Topology::kGlobalBest},
+                            {ToString(Topology::kRing), Topology::kRing}},
+                           "who informs a particle: the whole swarm or its ring neighbours"),
+       IntegerRule<P>("ring_radius", &P::ring_radius, "in [1, swarm_size / 2] (ring)",
+                      [](const P& o) -> std::optional<std::string> {
+                        if (o.topology != Topology::kRing || (o.ring_radius >= 1 && 2 * o.ring_radius <= o.swarm_size)) {
+                          return std::nullopt;
+                        }
+                        return "in [1, swarm_size / 2 = " + std::to_string(o.swarm_size / 2) + "]";
+                      },
+                      "neighbours on each side (ring)"),
+       Number<P>("max_velocity_fraction", &P::max_velocity_fraction, "", Above(0).AtMost(1),
+                 "velocity clamp as a fraction of each box width")},
+      {}};
+  return s;
 }
+
+std::optional<std::string> Validate(const PsoOptions& o) { return PsoOptionsSchema().Validate(o); }
 
 Specs PsoSpecs() { return Specs{true, false, true, true}; }
 

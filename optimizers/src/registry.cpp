@@ -6,6 +6,8 @@
 
 #include <stdexcept>
 
+#include "flctune/base/schema.hpp"
+
 #include "flctune/optimizers/cmaes.hpp"
 #include "flctune/optimizers/ga.hpp"
 #include "flctune/optimizers/nsga2.hpp"
@@ -25,7 +27,11 @@ const std::vector<AlgorithmEntry>& Algorithms() {
          return PopulationState(GaState::FromJson(j, earlier));
        },
        [](const MemeticOptions& o, std::size_t) { return o.ga.population_size; },
-       [](MemeticOptions& o, const std::function<std::uint64_t(std::uint64_t)>& f) { o.ga.seed = f(o.ga.seed); }},
+       [](MemeticOptions& o, const std::function<std::uint64_t(std::uint64_t)>& f) { o.ga.seed = f(o.ga.seed); },
+       [](base::toml_reader::Reader& r, MemeticOptions& o) { base::ReadTable(r, GaOptionsSchema(), o.ga); },
+       [](std::ostream& out, const MemeticOptions& o) {
+         base::WriteTable(out, GaOptionsSchema(), o.ga);
+       }},
       {"pso", "PsoState", PsoState::kFormat, [](const MemeticOptions& o) { return Validate(o.pso); },
        [](const MemeticOptions& o, const Bounds& b, const Batch& initial) {
          return PopulationState(PsoState::Start(b, o.pso, initial));
@@ -34,7 +40,11 @@ const std::vector<AlgorithmEntry>& Algorithms() {
          return PopulationState(PsoState::FromJson(j, earlier));
        },
        [](const MemeticOptions& o, std::size_t) { return o.pso.swarm_size; },
-       [](MemeticOptions& o, const std::function<std::uint64_t(std::uint64_t)>& f) { o.pso.seed = f(o.pso.seed); }},
+       [](MemeticOptions& o, const std::function<std::uint64_t(std::uint64_t)>& f) { o.pso.seed = f(o.pso.seed); },
+       [](base::toml_reader::Reader& r, MemeticOptions& o) { base::ReadTable(r, PsoOptionsSchema(), o.pso); },
+       [](std::ostream& out, const MemeticOptions& o) {
+         base::WriteTable(out, PsoOptionsSchema(), o.pso);
+       }},
       {"cmaes", "CmaesState", CmaesState::kFormat, [](const MemeticOptions& o) { return Validate(o.cmaes); },
        [](const MemeticOptions& o, const Bounds& b, const Batch& initial) {
          return PopulationState(CmaesState::Start(b, o.cmaes, initial));
@@ -43,7 +53,11 @@ const std::vector<AlgorithmEntry>& Algorithms() {
          return PopulationState(CmaesState::FromJson(j, earlier));
        },
        [](const MemeticOptions& o, std::size_t n) { return CmaesPopulationSize(o.cmaes, n); },
-       [](MemeticOptions& o, const std::function<std::uint64_t(std::uint64_t)>& f) { o.cmaes.seed = f(o.cmaes.seed); }},
+       [](MemeticOptions& o, const std::function<std::uint64_t(std::uint64_t)>& f) { o.cmaes.seed = f(o.cmaes.seed); },
+       [](base::toml_reader::Reader& r, MemeticOptions& o) { base::ReadTable(r, CmaesOptionsSchema(), o.cmaes); },
+       [](std::ostream& out, const MemeticOptions& o) {
+         base::WriteTable(out, CmaesOptionsSchema(), o.cmaes);
+       }},
       {"nsga2", "Nsga2State", Nsga2State::kFormat, [](const MemeticOptions& o) { return Validate(o.nsga2); },
        [](const MemeticOptions& o, const Bounds& b, const Batch& initial) {
          return PopulationState(Nsga2State::Start(b, o.nsga2, initial));
@@ -52,7 +66,13 @@ const std::vector<AlgorithmEntry>& Algorithms() {
          return PopulationState(Nsga2State::FromJson(j, earlier));
        },
        [](const MemeticOptions& o, std::size_t) { return o.nsga2.population_size; },
-       [](MemeticOptions& o, const std::function<std::uint64_t(std::uint64_t)>& f) { o.nsga2.seed = f(o.nsga2.seed); }},
+       [](MemeticOptions& o, const std::function<std::uint64_t(std::uint64_t)>& f) { o.nsga2.seed = f(o.nsga2.seed); },
+       [](base::toml_reader::Reader& r, MemeticOptions& o) { base::ReadTable(r, Nsga2OptionsSchema(), o.nsga2); },
+       [](std::ostream& out, const MemeticOptions& o) {
+         // Written only for nsga2 runs: resolved files of older runs keep their bytes.
+         if (o.method != Method::kNsga2) return;
+         base::WriteTable(out, Nsga2OptionsSchema(), o.nsga2);
+       }},
   };
   return entries;
 }
@@ -73,6 +93,18 @@ const AlgorithmEntry* EntryForFormat(const std::string& format) {
 }
 
 }  // namespace internal
+
+void ReadAlgorithmTables(base::toml_reader::Reader& optimizer, MemeticOptions& options) {
+  for (const internal::AlgorithmEntry& e : internal::Algorithms()) e.read_table(optimizer, options);
+}
+
+void WriteAlgorithmTables(std::ostream& out, const MemeticOptions& options) {
+  for (const internal::AlgorithmEntry& e : internal::Algorithms()) e.write_table(out, options);
+}
+
+void SetSeeds(MemeticOptions& options, std::uint64_t seed) {
+  for (const internal::AlgorithmEntry& e : internal::Algorithms()) e.reseed(options, [seed](std::uint64_t) { return seed; });
+}
 
 PopulationState PopulationState::FromJson(const nlohmann::json& j, const std::vector<GenerationRecord>& earlier) {
   const std::string format = j.is_object() && j.contains("format") && j.at("format").is_string()

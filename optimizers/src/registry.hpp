@@ -6,10 +6,12 @@
 #include <cstdint>
 #include <functional>
 #include <optional>
+#include <ostream>
 #include <string>
 
 #include <nlohmann/json.hpp>
 
+#include "flctune/base/toml_reader.hpp"
 #include "flctune/optimizers/memetic.hpp"
 
 namespace flctune::opt::internal {
@@ -26,6 +28,10 @@ struct AlgorithmEntry {
   std::function<int(const MemeticOptions&, std::size_t dimension)> initial_batch_size;
   // Sets the algorithm's seed to f(its current seed) (islands: IslandSeed).
   std::function<void(MemeticOptions&, const std::function<std::uint64_t(std::uint64_t)>&)> reseed;
+  // Its campaign table [optimizer.<name>], read (when present) and written
+  // through its options' schema.
+  std::function<void(base::toml_reader::Reader& optimizer, MemeticOptions&)> read_table;
+  std::function<void(std::ostream&, const MemeticOptions&)> write_table;
 };
 
 // The entry of method m's global algorithm. Never null for a valid Method.

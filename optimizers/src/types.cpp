@@ -5,28 +5,32 @@
 #include <cstdio>
 #include <sstream>
 
+#include "flctune/base/schema.hpp"
 #include "common.hpp"
 
 namespace flctune::opt {
 
-std::optional<std::string> Validate(const StoppingOptions& s) {
-  using internal::Str;
-  if (s.max_generations < 0) {
-    return "StoppingOptions::max_generations = " + std::to_string(s.max_generations) + "; must be >= 0";
-  }
-  if (!(s.max_wall_time_s >= 0) || std::isinf(s.max_wall_time_s)) {
-    return "StoppingOptions::max_wall_time_s = " + Str(s.max_wall_time_s) + "; must be finite and >= 0 (0 = off)";
-  }
-  if (std::isnan(s.target_f)) return std::string("StoppingOptions::target_f = nan; must be a number (-inf = off)");
-  if (s.stagnation_generations < 0) {
-    return "StoppingOptions::stagnation_generations = " + std::to_string(s.stagnation_generations) +
-           "; must be >= 0 (0 = off)";
-  }
-  if (!(s.stagnation_tolerance >= 0) || std::isinf(s.stagnation_tolerance)) {
-    return "StoppingOptions::stagnation_tolerance = " + Str(s.stagnation_tolerance) + "; must be finite and >= 0";
-  }
-  return std::nullopt;
+const base::Schema<StoppingOptions>& StoppingOptionsSchema() {
+  using S = StoppingOptions;
+  using namespace base;
+  static const Schema<S> s{
+      "budget",
+      "StoppingOptions",
+      {Integer<S>("generations", &S::max_generations, AtLeast(0), "generations at most").Member("max_generations"),
+       Count<S>("evaluations", &S::max_evaluations, "objective evaluations at most; 0 = unlimited")
+           .Member("max_evaluations"),
+       Number<S>("wall_time_s", &S::max_wall_time_s, "s", AtLeast(0).Finite().Note("0 = off"), "wall time at most")
+           .Member("max_wall_time_s"),
+       Integer<S>("stagnation_generations", &S::stagnation_generations, AtLeast(0).Note("0 = off"),
+                  "stop when the best improved by <= stagnation_tolerance over this many generations"),
+       Number<S>("stagnation_tolerance", &S::stagnation_tolerance, "", AtLeast(0).Finite(), "see stagnation_generations"),
+       Number<S>("target_cost", &S::target_f, "", Any().OrInfinite().Note("-inf = off"), "stop when the best cost is <= this")
+           .Member("target_f")},
+      {}};
+  return s;
 }
+
+std::optional<std::string> Validate(const StoppingOptions& s) { return StoppingOptionsSchema().Validate(s); }
 
 namespace {
 constexpr const char* kTerminationNames[] = {"converged",  "max_generations", "max_evaluations", "max_wall_time",

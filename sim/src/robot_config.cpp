@@ -51,14 +51,6 @@ void ReadSensorTable(Reader& root, RobotConfig& cfg, const std::string& file) {
   r.Finish();
 }
 
-template <class S>
-void ReadTable(Reader& root, const base::Schema<S>& schema, S& s, const std::string& file) {
-  const toml::table* t = root.Table(schema.table);
-  if (!t) return;
-  Reader r(*t, schema.table, file);
-  schema.Read(r, s);
-  r.Finish();
-}
 
 }  // namespace
 
@@ -145,10 +137,10 @@ void ReadRobotTables(Reader& root, RobotConfig& cfg, const std::string& file) {
     throw ParseError(file, base::toml_reader::LineOf(*old),
                      "[physics] is an old spelling (did you mean [world]? hz = 60 is physics_dt_s = 0.016666666666666666)");
   }
-  ReadTable(root, RobotSchema(), cfg.robot, file);
+  base::ReadTable(root, RobotSchema(), cfg.robot);
   ReadSensorTable(root, cfg, file);
-  ReadTable(root, WorldSchema(), cfg.world, file);
-  ReadTable(root, OdometrySchema(), cfg.odometry, file);
+  base::ReadTable(root, WorldSchema(), cfg.world);
+  base::ReadTable(root, OdometrySchema(), cfg.odometry);
   EpisodeOptions eo;
   eo.world = cfg.world;
   if (auto err = Validate(eo, cfg.sensor)) {
@@ -159,15 +151,12 @@ void ReadRobotTables(Reader& root, RobotConfig& cfg, const std::string& file) {
 }
 
 void WriteRobotTables(std::ostream& o, const RobotConfig& cfg) {
-  o << "\n[robot]\n";
-  RobotSchema().Write(o, cfg.robot);
+  base::WriteTable(o, RobotSchema(), cfg.robot);
   o << "\n[sensor]\n";
   if (!cfg.sensor_preset.empty()) o << "preset = " << base::toml_reader::Quote(cfg.sensor_preset) << "\n";
   SensorSchema().Write(o, cfg.sensor);
-  o << "\n[world]\n";
-  WorldSchema().Write(o, cfg.world);
-  o << "\n[odometry]\n";
-  OdometrySchema().Write(o, cfg.odometry);
+  base::WriteTable(o, WorldSchema(), cfg.world);
+  base::WriteTable(o, OdometrySchema(), cfg.odometry);
 }
 
 std::string RobotConfigReference() {

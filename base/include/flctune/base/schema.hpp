@@ -38,10 +38,12 @@ struct Range {
   double hi = std::numeric_limits<double>::infinity();
   bool lo_open = false;
   bool hi_open = false;
-  bool finite = true;  // NaN and +-inf are refused unless false
+  bool finite = true;  // +-inf are refused unless false; NaN always is
+  bool say_finite = false;  // Text() says "finite and > 0" (the optimizers' wording)
+  std::string note;         // Text() adds " (note)": "<= 0 means 1/n"
 
   bool Contains(double v) const {
-    if (std::isnan(v)) return !finite;
+    if (std::isnan(v)) return false;
     if (finite && std::isinf(v)) return false;
     if (lo_open ? !(v > lo) : !(v >= lo)) return false;
     if (hi_open ? !(v < hi) : !(v <= hi)) return false;
@@ -49,16 +51,23 @@ struct Range {
   }
   // "in (0, 2]", ">= 0", "> 0", "<= 10", "any finite number".
   std::string Text() const {
+    const std::string finite_and = say_finite ? "finite and " : "";
+    const std::string tail = note.empty() ? "" : " (" + note + ")";
     const bool has_lo = std::isfinite(lo), has_hi = std::isfinite(hi);
     if (has_lo && has_hi) {
-      return std::string("in ") + (lo_open ? "(" : "[") + FormatNumber(lo) + ", " + FormatNumber(hi) + (hi_open ? ")" : "]");
+      return std::string("in ") + (lo_open ? "(" : "[") + FormatNumber(lo) + ", " + FormatNumber(hi) + (hi_open ? ")" : "]") +
+             tail;
     }
-    if (has_lo) return std::string(lo_open ? "> " : ">= ") + FormatNumber(lo);
-    if (has_hi) return std::string(hi_open ? "< " : "<= ") + FormatNumber(hi);
-    return finite ? "finite" : "any number";
+    if (has_lo) return finite_and + (lo_open ? "> " : ">= ") + FormatNumber(lo) + tail;
+    if (has_hi) return finite_and + (hi_open ? "< " : "<= ") + FormatNumber(hi) + tail;
+    return (finite ? "finite" : "a number") + tail;
   }
   Range AtMost(double v) const { Range r = *this; r.hi = v; r.hi_open = false; return r; }
   Range Below(double v) const { Range r = *this; r.hi = v; r.hi_open = true; return r; }
+  Range Finite() const { Range r = *this; r.say_finite = true; return r; }
+  Range Note(std::string text) const { Range r = *this; r.note = std::move(text); return r; }
+  // NaN is refused, +-inf allowed (target_cost = -inf: off).
+  Range OrInfinite() const { Range r = *this; r.finite = false; return r; }
 };
 inline Range Any() { return Range{}; }
 inline Range AtLeast(double v) { Range r; r.lo = v; return r; }
@@ -81,6 +90,22 @@ struct Field {
   std::function<std::string(const S&)> show;
   // The rule the value breaks ("must be in (0, 2]"), or nullopt.
   std::function<std::optional<std::string>(const S&)> check;
+  // Whether Write() writes the key; empty = always. For a key added after
+  // files were written: written only when it differs from its old meaning,
+  // so that resolved files (and the fingerprints made of them) of earlier
+  // runs keep their bytes.
+  std::function<bool(const S&)> written_when;
+
+  // The C++ member when it is not spelled like the key
+  // (budget.generations is StoppingOptions::max_generations).
+  Field Member(std::string name) && {
+    member = std::move(name);
+    return std::move(*this);
+  }
+  Field WrittenWhen(std::function<bool(const S&)> when) && {
+    written_when = std::move(when);
+    return std::move(*this);
+  }
 };
 
 namespace schema_detail {
@@ -131,6 +156,44 @@ Field<S> Integer(const char* key, int S::*m, Range range, const char* meaning) {
     if (range.Contains(static_cast<double>(s.*m))) return std::nullopt;
     return "must be " + range.Text();
   };
+  return f;
+}
+// A member whose rule is a function: `rule` returns what the value breaks
+// ("must be in [1, population_size = 40]") or nullopt; `legal` documents it.
+template <class S>
+Field<S> NumberRule(const char* key, double S::*m, const char* unit, std::string legal,
+                    std::function<std::optional<std::string>(const S&)> rule, const char* meaning) {
+  Field<S> f = Number<S>(key, m, unit, Any(), meaning);
+  f.legal = std::move(legal);
+  f.check = [rule](const S& s) -> std::optional<std::string> {
+    if (auto broken = rule(s)) return "must be " + *broken;
+    return std::nullopt;
+  };
+  return f;
+}
+template <class S>
+Field<S> IntegerRule(const char* key, int S::*m, std::string legal,
+                     std::function<std::optional<std::string>(const S&)> rule, const char* meaning) {
+  Field<S> f = Integer<S>(key, m, Any(), meaning);
+  f.legal = std::move(legal);
+  f.check = [rule](const S& s) -> std::optional<std::string> {
+    if (auto broken = rule(s)) return "must be " + *broken;
+    return std::nullopt;
+  };
+  return f;
+}
+// A count that may exceed int (budget.evaluations); any value >= 0.
+template <class S>
+Field<S> Count(const char* key, std::uint64_t S::*m, const char* meaning) {
+  Field<S> f;
+  f.key = key;
+  f.member = key;
+  f.meaning = meaning;
+  f.legal = ">= 0";
+  f.read = [key, m](toml_reader::Reader& r, S& s) { return r.UInt64(key, s.*m); };
+  f.write = [m](const S& s) { return std::to_string(s.*m); };
+  f.show = f.write;
+  f.check = [](const S&) -> std::optional<std::string> { return std::nullopt; };
   return f;
 }
 template <class S>
@@ -211,7 +274,9 @@ struct Schema {
   }
   // "key = value" lines, one per field, in table order.
   void Write(std::ostream& o, const S& s) const {
-    for (const Field<S>& f : fields) o << f.key << " = " << f.write(s) << "\n";
+    for (const Field<S>& f : fields) {
+      if (!f.written_when || f.written_when(s)) o << f.key << " = " << f.write(s) << "\n";
+    }
   }
   // The first broken rule as "Type::member = value; rule".
   std::optional<std::string> Validate(const S& s) const {
@@ -237,5 +302,28 @@ struct Schema {
     return nullptr;
   }
 };
+
+// The table [schema.table] of `parent` (schema.table "optimizer.ga" is the
+// key "ga" of the reader of [optimizer]), when present: its keys, then
+// unknown keys refused (Finish), then every rule at its key's line. True
+// when the table was there.
+template <class S>
+bool ReadTable(toml_reader::Reader& parent, const Schema<S>& schema, S& s) {
+  const std::size_t dot = schema.table.rfind('.');
+  const std::string key = dot == std::string::npos ? schema.table : schema.table.substr(dot + 1);
+  const toml::table* t = parent.Table(key);
+  if (!t) return false;
+  toml_reader::Reader r(*t, parent.Path(key), parent.file());
+  schema.ReadKeys(r, s);
+  r.Finish();
+  schema.Check(r, s);
+  return true;
+}
+// "\n[table]\n" and the table's keys, as the resolved files write them.
+template <class S>
+void WriteTable(std::ostream& o, const Schema<S>& schema, const S& s) {
+  o << "\n[" << schema.table << "]\n";
+  schema.Write(o, s);
+}
 
 }  // namespace flctune::base

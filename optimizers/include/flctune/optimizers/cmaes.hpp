@@ -86,6 +86,9 @@ struct CmaesOptions {
   // Seed of every draw. Default 1.
   std::uint64_t seed = 1;
 };
+// The keys of a campaign's [optimizer.cmaes]: every field above but seed, with
+// their rules (base/schema.hpp). Validate() is this table's check.
+const base::Schema<CmaesOptions>& CmaesOptionsSchema();
 std::optional<std::string> Validate(const CmaesOptions& options);
 Specs CmaesSpecs();
 // lambda_0 for n genes: options.population_size, or 4 + floor(3 ln n) (4 for n <= 1).

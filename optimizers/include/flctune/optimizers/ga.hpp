@@ -83,6 +83,9 @@ struct GaOptions {
   // Seed of every draw. Default 1.
   std::uint64_t seed = 1;
 };
+// The keys of a campaign's [optimizer.ga]: every field above but seed, with
+// its rule (base/schema.hpp). Validate() is this table's check.
+const base::Schema<GaOptions>& GaOptionsSchema();
 // Names the field, its value and the rule it breaks; nothing when valid.
 std::optional<std::string> Validate(const GaOptions& options);
 Specs GaSpecs();

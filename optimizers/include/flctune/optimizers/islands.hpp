@@ -79,6 +79,9 @@ struct IslandOptions {
 };
 // Names the field, its value and the rule it breaks; nothing when valid.
 // `population` is the island's population or swarm size (0 = unchecked).
+// The keys of a campaign's [islands]: every field above, with
+// their rules (base/schema.hpp). Validate() is this table's check.
+const base::Schema<IslandOptions>& IslandOptionsSchema();
 std::optional<std::string> Validate(const IslandOptions& options, int population = 0);
 
 // Island r's optimizer seed: `seed` itself for r = 0, otherwise a hash of

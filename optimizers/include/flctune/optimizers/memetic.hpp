@@ -22,6 +22,8 @@
 // (optimizers/src/registry.cpp): StartState() and InitialBatchSize() below.
 #pragma once
 
+#include <ostream>
+
 #include "flctune/optimizers/cmaes.hpp"
 #include "flctune/optimizers/ga.hpp"
 #include "flctune/optimizers/nlopt_refine.hpp"
@@ -30,6 +32,10 @@
 #include "flctune/optimizers/pso.hpp"
 #include "flctune/optimizers/state.hpp"
 #include "flctune/optimizers/types.hpp"
+
+namespace flctune::base::toml_reader {
+class Reader;  // base/toml_reader.hpp
+}  // namespace flctune::base::toml_reader
 
 namespace flctune::opt {
 
@@ -56,6 +62,17 @@ PopulationState StartState(const MemeticOptions& options, const Bounds& bounds, 
 // The size of the initial population (generation 0's batch) of
 // options.method on a problem of `dimension` genes.
 int InitialBatchSize(const MemeticOptions& options, std::size_t dimension);
+
+// A campaign file's [optimizer.ga], [optimizer.pso], ... tables: one per
+// registered algorithm, each read and written through its options' schema
+// (GaOptionsSchema(), ...). `optimizer` is the reader of [optimizer]; an
+// absent table keeps `options`' values; a broken rule is a ParseError at its
+// key's line. The writer writes every algorithm's table but NSGA-II's, which
+// only nsga2 runs write (resolved files of older runs keep their bytes).
+void ReadAlgorithmTables(base::toml_reader::Reader& optimizer, MemeticOptions& options);
+void WriteAlgorithmTables(std::ostream& out, const MemeticOptions& options);
+// Every registered algorithm's options get this seed.
+void SetSeeds(MemeticOptions& options, std::uint64_t seed);
 
 // Runs options.method from scratch. Never throws for bad options (kFailure Summary).
 Summary Optimize(Problem& problem, const MemeticOptions& options, const Observer& observer = {});

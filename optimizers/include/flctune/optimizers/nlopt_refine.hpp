@@ -58,6 +58,9 @@ struct NloptOptions {
   // Default false (a deterministic objective gains nothing from it).
   bool reevaluate_start = false;
 };
+// The keys of a campaign's [optimizer.nlopt]: every field above, with
+// their rules (base/schema.hpp). Validate() is this table's check.
+const base::Schema<NloptOptions>& NloptOptionsSchema();
 std::optional<std::string> Validate(const NloptOptions& options);
 Specs NloptSpecs();  // deterministic, sequential (parallel_evaluation = false)
 

@@ -94,6 +94,9 @@ struct Nsga2Options {
   std::uint64_t seed = 1;
 };
 // Names the field, its value and the rule it breaks; nothing when valid.
+// The keys of a campaign's [optimizer.nsga2]: every field above but objectives (the campaign's fitness.objectives) and seed, with
+// their rules (base/schema.hpp). Validate() is this table's check.
+const base::Schema<Nsga2Options>& Nsga2OptionsSchema();
 std::optional<std::string> Validate(const Nsga2Options& options);
 
 // True when a constraint-dominates b (header comment); values already finite

@@ -77,6 +77,9 @@ struct PsoOptions {
   // Seed of every draw. Default 1.
   std::uint64_t seed = 1;
 };
+// The keys of a campaign's [optimizer.pso]: every field above but seed, with
+// their rules (base/schema.hpp). Validate() is this table's check.
+const base::Schema<PsoOptions>& PsoOptionsSchema();
 std::optional<std::string> Validate(const PsoOptions& options);
 Specs PsoSpecs();
 

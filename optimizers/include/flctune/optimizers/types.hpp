@@ -22,6 +22,11 @@
 #include <string>
 #include <vector>
 
+namespace flctune::base {
+template <class S>
+struct Schema;  // base/schema.hpp: a config table's field list
+}  // namespace flctune::base
+
 namespace flctune::opt {
 
 struct StoppingOptions {
@@ -40,6 +45,9 @@ struct StoppingOptions {
   // Absolute improvement that counts as progress. >= 0; default 0 (any strict improvement).
   double stagnation_tolerance = 0.0;
 };
+// The keys of a campaign's [budget]: every field above, as generations, evaluations, wall_time_s, stagnation_generations, stagnation_tolerance and target_cost, with
+// their rules (base/schema.hpp). Validate() is this table's check.
+const base::Schema<StoppingOptions>& StoppingOptionsSchema();
 std::optional<std::string> Validate(const StoppingOptions& options);
 
 // Why a run ended (what it means for the returned best point).
