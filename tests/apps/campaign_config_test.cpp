@@ -9,6 +9,7 @@
 #include <fstream>
 #include <string>
 
+#include "flctune/base/schema.hpp"
 #include "flctune/core/error.hpp"
 
 namespace fs = std::filesystem;
@@ -200,4 +201,67 @@ TEST(CampaignConfig, CliRejectsBadCampaignBeforeWritingAnything) {
     EXPECT_EQ(e.path().filename().string().find("run.tmp"), std::string::npos) << "left " << e.path();
   }
   fs::remove_all(dir);
+}
+
+namespace {
+
+// Every key of `schema` was set away from the campaign's default by the test
+// (so it was read), and the resolved file kept it (so it was written).
+template <class S>
+void ExpectEveryFieldSetAndKept(const flctune::base::Schema<S>& schema, const S& defaults, const S& parsed,
+                                const S& back) {
+  for (const auto& f : schema.fields) {
+    EXPECT_NE(f.write(parsed), f.write(defaults)) << schema.table << "." << f.key << " kept its default";
+    EXPECT_EQ(f.write(back), f.write(parsed)) << schema.table << "." << f.key << " changed by write -> parse";
+  }
+}
+
+}  // namespace
+
+// parse -> write -> parse with every optimizer, budget and islands key set to
+// a legal non-default value: each table is one field list (issue 16), so a
+// key the reader knows but the writer forgets fails here.
+TEST(CampaignConfig, EveryOptimizerFieldNonDefaultRoundTrips) {
+  const std::string tables =
+      "[optimizer]\nmethod = \"nsga2\"\n"
+      "[optimizer.ga]\npopulation_size = 12\ntournament_size = 2\ncrossover_rate = 0.8\nsbx_eta = 12.5\n"
+      "sbx_variable_rate = 0.75\nmutation_rate = 0.1\nmutation_eta = 25\nelites = 3\ncull_fraction = 0.1\n"
+      "reevaluate_elites = false\n"
+      "[optimizer.pso]\nswarm_size = 10\nvariant = \"inertia\"\nchi = 0.7\nc1 = 1.5\nc2 = 1.6\ninertia_start = 0.8\n"
+      "inertia_end = 0.3\ninertia_generations = 50\ntopology = \"gbest\"\nring_radius = 3\nmax_velocity_fraction = 0.2\n"
+      "[optimizer.cmaes]\npopulation_size = 8\nsigma0 = 0.2\nmax_restarts = 3\npopulation_growth = 1.5\ntol_fun = 1e-9\n"
+      "tol_x = 1e-10\nmax_condition = 1e12\n"
+      "[optimizer.nsga2]\npopulation_size = 16\ncrossover_rate = 0.9\nsbx_eta = 12\nsbx_variable_rate = 0.6\n"
+      "mutation_rate = 0.02\nmutation_eta = 40\n"
+      "[optimizer.nlopt]\nalgorithm = \"sbplx\"\nmax_evaluations = 30\nftol_rel = 1e-8\nxtol_rel = 1e-6\n"
+      "initial_step_fraction = 0.1\nmax_wall_time_s = 5\nreevaluate_start = true\n"
+      "[budget]\ngenerations = 5\nevaluations = 5000\nwall_time_s = 100\nstagnation_generations = 4\n"
+      "stagnation_tolerance = 0.001\ntarget_cost = 0.5\n"
+      "[islands]\nmigration_interval = 3\nmigrants = 1\ntopology = \"fully_connected\"\n";
+  const CampaignConfig defaults = ParseCampaign(Campaign(""), "campaign.toml");
+  const CampaignConfig c = ParseCampaign(Campaign(tables), "campaign.toml");
+  const std::string text = flctune::apps::WriteResolvedCampaign(c);
+  const CampaignConfig back = ParseCampaign(text, "campaign.toml");
+  EXPECT_EQ(flctune::apps::WriteResolvedCampaign(back), text);
+  namespace opt = flctune::opt;
+  ExpectEveryFieldSetAndKept(opt::GaOptionsSchema(), defaults.optimizer.ga, c.optimizer.ga, back.optimizer.ga);
+  ExpectEveryFieldSetAndKept(opt::PsoOptionsSchema(), defaults.optimizer.pso, c.optimizer.pso, back.optimizer.pso);
+  ExpectEveryFieldSetAndKept(opt::CmaesOptionsSchema(), defaults.optimizer.cmaes, c.optimizer.cmaes, back.optimizer.cmaes);
+  ExpectEveryFieldSetAndKept(opt::Nsga2OptionsSchema(), defaults.optimizer.nsga2, c.optimizer.nsga2, back.optimizer.nsga2);
+  ExpectEveryFieldSetAndKept(opt::NloptOptionsSchema(), defaults.optimizer.nlopt, c.optimizer.nlopt, back.optimizer.nlopt);
+  ExpectEveryFieldSetAndKept(opt::StoppingOptionsSchema(), defaults.optimizer.stopping, c.optimizer.stopping,
+                             back.optimizer.stopping);
+  ExpectEveryFieldSetAndKept(opt::IslandOptionsSchema(), defaults.islands, c.islands, back.islands);
+  EXPECT_EQ(back.optimizer.method, opt::Method::kNsga2);
+}
+
+// A broken rule of an optimizer table is reported at its key's line, in the
+// words of the options' Validate().
+TEST(CampaignConfig, OptimizerRuleAtItsKeyLine) {
+  ExpectError(Campaign("[optimizer.ga]\npopulation_size = 40\ntournament_size = 41\n"), 5,
+              {"GaOptions::tournament_size = 41; must be in [1, population_size = 40]"});
+  ExpectError(Campaign("[optimizer.pso]\nvariant = \"inertia\"\nchi = 1.5\n"), 5, {"PsoOptions::chi = 1.5; must be in (0, 1]"});
+  ExpectError(Campaign("[budget]\ngenerations = 3\nwall_time_s = -1\n"), 5,
+              {"StoppingOptions::max_wall_time_s = -1; must be finite and >= 0 (0 = off)"});
+  ExpectError(Campaign("[optimizer.nlopt]\nalgorithm = \"newton\"\n"), 4, {"optimizer.nlopt.algorithm", "'newton'", "\"bobyqa\""});
 }
