@@ -14,7 +14,9 @@
 #include <set>
 #include <sstream>
 
-#include "flctune/core/error.hpp"
+#include "flctune/base/error.hpp"
+#include "flctune/base/numbers.hpp"
+#include "flctune/base/toml_reader.hpp"
 #include "flctune/sim/generators.hpp"
 #include "flctune/sim/grid.hpp"
 #include "flctune/sim/guidance.hpp"
@@ -28,27 +30,14 @@ namespace {
 
 namespace fs = std::filesystem;
 
-// Levenshtein distance, for "did you mean" on typos.
-std::size_t EditDistance(const std::string& a, const std::string& b) {
-  std::vector<std::size_t> row(b.size() + 1);
-  for (std::size_t j = 0; j <= b.size(); ++j) row[j] = j;
-  for (std::size_t i = 1; i <= a.size(); ++i) {
-    std::size_t diag = row[0];
-    row[0] = i;
-    for (std::size_t j = 1; j <= b.size(); ++j) {
-      const std::size_t up = row[j];
-      row[j] = std::min({row[j] + 1, row[j - 1] + 1, diag + (a[i - 1] == b[j - 1] ? 0 : 1)});
-      diag = up;
-    }
-  }
-  return row[b.size()];
-}
+using base::toml_reader::Reader;
 
+// "; did you mean 'room'?" for a scenario set kind or table name that is a typo.
 std::string Suggest(const std::string& key, const std::set<std::string>& known) {
   std::string best;
-  std::size_t best_d = 4;
+  int best_d = 4;
   for (const std::string& k : known) {
-    const std::size_t d = EditDistance(key, k);
+    const int d = base::toml_reader::EditDistance(key, k);
     if (d < best_d) {
       best_d = d;
       best = k;
@@ -57,265 +46,101 @@ std::string Suggest(const std::string& key, const std::set<std::string>& known) 
   return best.empty() ? std::string() : "; did you mean '" + best + "'?";
 }
 
-std::string Join(const std::set<std::string>& keys) {
-  std::string out;
-  for (const std::string& k : keys) out += (out.empty() ? "" : ", ") + k;
-  return out;
+int LineOf(const toml::node& n) { return base::toml_reader::LineOf(n); }
+
+// Errors at the table's line or at a key's line, in the words given (no
+// "table.key: " prefix: the messages name their key).
+[[noreturn]] void FailTable(const Reader& p, const std::string& message) {
+  throw ParseError(p.file(), p.TableLine(), message);
+}
+[[noreturn]] void FailKey(const Reader& p, const std::string& key, const std::string& message) {
+  throw ParseError(p.file(), p.Line(key), message);
 }
 
-// One key's value, from TOML (typed) or a shorthand (raw text).
-struct Param {
-  enum class Kind { kInt, kFloat, kBool, kString, kArray, kRaw, kOther };
-  Kind kind = Kind::kOther;
-  double number = 0.0;
-  long long integer = 0;
-  bool boolean = false;
-  std::string text;             // kString, kRaw; type name for kOther
-  std::vector<double> array;    // kArray of numbers
-  bool array_ok = true;         // false when an array holds non-numbers
-  int line = 0;
-};
-
-const char* KindName(Param::Kind k) {
-  switch (k) {
-    case Param::Kind::kInt: return "an integer";
-    case Param::Kind::kFloat: return "a float";
-    case Param::Kind::kBool: return "a boolean";
-    case Param::Kind::kString: return "a string";
-    case Param::Kind::kArray: return "an array";
-    case Param::Kind::kRaw: return "text";
-    case Param::Kind::kOther: return "a table";
-  }
-  return "?";
+[[noreturn]] void FailLine(const Reader& p, int line, const std::string& message) {
+  throw ParseError(p.file(), line, message);
 }
 
-// Typed access to the keys of one table or shorthand; records every key
-// asked for, so Finish() can reject the others as typos.
-class Params {
- public:
-  Params(std::string file, std::string context, int line) : file_(std::move(file)), context_(std::move(context)), line_(line) {}
-
-  void Add(const std::string& key, Param p) { values_[key] = std::move(p); }
-  int line() const { return line_; }
-  const std::string& file() const { return file_; }
-
-  [[noreturn]] void Fail(int line, const std::string& message) const { throw ParseError(file_, line, message); }
-  [[noreturn]] void FailKey(const std::string& key, const std::string& message) const {
-    auto it = values_.find(key);
-    Fail(it != values_.end() ? it->second.line : line_, message);
-  }
-
-  bool Contains(const std::string& key) const { return values_.count(key) != 0; }
-  bool Has(const std::string& key) {
-    known_.insert(key);
-    return values_.count(key) != 0;
-  }
-
-  bool Double(const std::string& key, double* out) {
-    if (!Has(key)) return false;
-    const Param& p = values_[key];
-    if (p.kind == Param::Kind::kInt || p.kind == Param::Kind::kFloat) {
-      *out = p.number;
-    } else if (p.kind == Param::Kind::kRaw) {
-      char* end = nullptr;
-      *out = std::strtod(p.text.c_str(), &end);
-      if (p.text.empty() || *end != '\0') FailKey(key, key + " = '" + p.text + "': not a number");
-    } else {
-      FailKey(key, "key '" + key + "' in " + context_ + " must be a number, found " + KindName(p.kind));
-    }
-    if (!std::isfinite(*out)) FailKey(key, key + " = " + std::to_string(*out) + ": not a finite number");
-    return true;
-  }
-  bool Int(const std::string& key, long long* out) {
-    if (!Has(key)) return false;
-    const Param& p = values_[key];
-    if (p.kind == Param::Kind::kInt) {
-      *out = p.integer;
-    } else if (p.kind == Param::Kind::kRaw) {
-      char* end = nullptr;
-      errno = 0;
-      *out = std::strtoll(p.text.c_str(), &end, 10);
-      if (p.text.empty() || *end != '\0' || errno != 0) FailKey(key, key + " = '" + p.text + "': not an integer");
-    } else {
-      FailKey(key, "key '" + key + "' in " + context_ + " must be an integer, found " + KindName(p.kind));
-    }
-    return true;
-  }
-  bool IntIn(const std::string& key, int* out, long long lo, long long hi) {
-    long long v = 0;
-    if (!Int(key, &v)) return false;
-    if (v < lo || v > hi) {
-      FailKey(key, key + " = " + std::to_string(v) + "; must be in [" + std::to_string(lo) + ", " + std::to_string(hi) + "]");
-    }
-    *out = static_cast<int>(v);
-    return true;
-  }
-  bool Bool(const std::string& key, bool* out) {
-    if (!Has(key)) return false;
-    const Param& p = values_[key];
-    if (p.kind == Param::Kind::kBool) {
-      *out = p.boolean;
-    } else if (p.kind == Param::Kind::kRaw && (p.text == "true" || p.text == "1")) {
-      *out = true;
-    } else if (p.kind == Param::Kind::kRaw && (p.text == "false" || p.text == "0")) {
-      *out = false;
-    } else {
-      FailKey(key, "key '" + key + "' in " + context_ + " must be a boolean (true/false), found " +
-                       (p.kind == Param::Kind::kRaw ? "'" + p.text + "'" : std::string(KindName(p.kind))));
-    }
-    return true;
-  }
-  bool String(const std::string& key, std::string* out) {
-    if (!Has(key)) return false;
-    const Param& p = values_[key];
-    if (p.kind != Param::Kind::kString && p.kind != Param::Kind::kRaw) {
-      FailKey(key, "key '" + key + "' in " + context_ + " must be a string, found " + KindName(p.kind));
-    }
-    *out = p.text;
-    return true;
-  }
-  // An array of `lo`..`hi` finite numbers.
-  bool Numbers(const std::string& key, std::vector<double>* out, std::size_t lo, std::size_t hi) {
-    if (!Has(key)) return false;
-    const Param& p = values_[key];
-    if (p.kind != Param::Kind::kArray || !p.array_ok) {
-      FailKey(key, "key '" + key + "' in " + context_ + " must be an array of numbers, found " + KindName(p.kind));
-    }
-    if (p.array.size() < lo || p.array.size() > hi) {
-      FailKey(key, "key '" + key + "' must hold " + (lo == hi ? std::to_string(lo) : std::to_string(lo) + " to " + std::to_string(hi)) +
-                       " numbers, found " + std::to_string(p.array.size()));
-    }
-    for (double v : p.array) {
-      if (!std::isfinite(v)) FailKey(key, "key '" + key + "' holds a value that is not finite");
-    }
-    *out = p.array;
-    return true;
-  }
-  // Marks keys handled elsewhere (e.g. sub-tables) as known.
-  void Known(const std::string& key) { known_.insert(key); }
-
-  void Finish() const {
-    for (const auto& kv : values_) {
-      if (known_.count(kv.first) == 0) {
-        Fail(kv.second.line, "unknown key '" + kv.first + "' in " + context_ + Suggest(kv.first, known_) +
-                                 " (known keys: " + Join(known_) + ")");
-      }
-    }
-  }
-
- private:
-  std::string file_, context_;
-  int line_;
-  std::map<std::string, Param> values_;
-  std::set<std::string> known_;
-};
-
-int LineOf(const toml::node& n) { return static_cast<int>(n.source().begin.line); }
-
-Param FromToml(const toml::node& n) {
-  Param p;
-  p.line = LineOf(n);
-  if (n.is_integer()) {
-    p.kind = Param::Kind::kInt;
-    p.integer = n.as_integer()->get();
-    p.number = static_cast<double>(p.integer);
-  } else if (n.is_floating_point()) {
-    p.kind = Param::Kind::kFloat;
-    p.number = n.as_floating_point()->get();
-  } else if (n.is_boolean()) {
-    p.kind = Param::Kind::kBool;
-    p.boolean = n.as_boolean()->get();
-  } else if (n.is_string()) {
-    p.kind = Param::Kind::kString;
-    p.text = n.as_string()->get();
-  } else if (n.is_array()) {
-    p.kind = Param::Kind::kArray;
-    for (const toml::node& e : *n.as_array()) {
-      if (e.is_integer()) p.array.push_back(static_cast<double>(e.as_integer()->get()));
-      else if (e.is_floating_point()) p.array.push_back(e.as_floating_point()->get());
-      else p.array_ok = false;
-    }
-  } else {
-    p.kind = Param::Kind::kOther;
-  }
-  return p;
+// A finite number (a scenario has no use for inf or NaN).
+bool Number(Reader& p, const std::string& key, double& out) {
+  if (!p.Double(key, out)) return false;
+  if (!std::isfinite(out)) FailKey(p, key, key + " = " + base::FormatNumber(out) + ": not a finite number");
+  return true;
 }
-
-Params TomlParams(const toml::table& t, const std::string& file, const std::string& context) {
-  Params p(file, context, LineOf(t));
-  for (const auto& kv : t) {
-    Param v = FromToml(kv.second);
-    v.line = static_cast<int>(kv.first.source().begin.line);
-    if (v.line == 0) v.line = LineOf(kv.second);
-    p.Add(std::string(kv.first.str()), std::move(v));
+bool IntIn(Reader& p, const std::string& key, int& out, std::int64_t lo, std::int64_t hi) {
+  std::int64_t v = 0;
+  if (!p.Int64(key, v)) return false;
+  if (v < lo || v > hi) {
+    FailKey(p, key, key + " = " + std::to_string(v) + "; must be in [" + std::to_string(lo) + ", " + std::to_string(hi) + "]");
   }
-  return p;
+  out = static_cast<int>(v);
+  return true;
 }
 
 // --- option tables -------------------------------------------------------
 
-void ReadCommon(Params& p, const LoadOptions& lo, GeneratorCommon* c) {
+void ReadCommon(Reader& p, const LoadOptions& lo, GeneratorCommon* c) {
   c->grid.robot_radius_m = lo.robot_radius_m;
   c->grid.resolution_m = lo.resolution_m;
-  p.IntIn("max_attempts", &c->max_attempts, 1, 10000);
-  p.Double("goal_tolerance_m", &c->goal_tolerance_m);
-  p.Double("timeout_s", &c->timeout_s);
-  p.Double("start_goal_clearance_m", &c->start_goal_clearance_m);
+  IntIn(p, "max_attempts", c->max_attempts, 1, 10000);
+  Number(p, "goal_tolerance_m", c->goal_tolerance_m);
+  Number(p, "timeout_s", c->timeout_s);
+  Number(p, "start_goal_clearance_m", c->start_goal_clearance_m);
 }
 
-void ReadRoom(Params& p, const LoadOptions& lo, RoomOptions* o) {
+void ReadRoom(Reader& p, const LoadOptions& lo, RoomOptions* o) {
   ReadCommon(p, lo, &o->common);
-  p.Double("width_m", &o->width_m);
-  p.Double("height_m", &o->height_m);
-  p.IntIn("obstacle_count", &o->obstacle_count, 0, 2000);
-  p.Double("box_fraction", &o->box_fraction);
-  p.Double("min_size_m", &o->min_size_m);
-  p.Double("max_size_m", &o->max_size_m);
-  p.Double("wall_thickness_m", &o->wall_thickness_m);
-  p.Double("wall_clearance_m", &o->wall_clearance_m);
-  p.Double("min_start_goal_distance_m", &o->min_start_goal_distance_m);
-  p.Double("start_yaw_jitter_rad", &o->start_yaw_jitter_rad);
+  Number(p, "width_m", o->width_m);
+  Number(p, "height_m", o->height_m);
+  IntIn(p, "obstacle_count", o->obstacle_count, 0, 2000);
+  Number(p, "box_fraction", o->box_fraction);
+  Number(p, "min_size_m", o->min_size_m);
+  Number(p, "max_size_m", o->max_size_m);
+  Number(p, "wall_thickness_m", o->wall_thickness_m);
+  Number(p, "wall_clearance_m", o->wall_clearance_m);
+  Number(p, "min_start_goal_distance_m", o->min_start_goal_distance_m);
+  Number(p, "start_yaw_jitter_rad", o->start_yaw_jitter_rad);
 }
 
-void ReadCorridor(Params& p, const LoadOptions& lo, CorridorOptions* o) {
+void ReadCorridor(Reader& p, const LoadOptions& lo, CorridorOptions* o) {
   ReadCommon(p, lo, &o->common);
-  p.IntIn("segments", &o->segments, 1, 20);
-  p.Double("min_length_m", &o->min_length_m);
-  p.Double("max_length_m", &o->max_length_m);
-  p.Double("min_width_m", &o->min_width_m);
-  p.Double("max_width_m", &o->max_width_m);
-  p.Double("wall_thickness_m", &o->wall_thickness_m);
-  p.Double("door_probability", &o->door_probability);
-  p.Double("door_width_m", &o->door_width_m);
-  p.IntIn("side_rooms", &o->side_rooms, 0, 20);
-  p.Double("room_size_m", &o->room_size_m);
-  p.IntIn("clutter_count", &o->clutter_count, 0, 100);
-  p.Double("clutter_size_m", &o->clutter_size_m);
+  IntIn(p, "segments", o->segments, 1, 20);
+  Number(p, "min_length_m", o->min_length_m);
+  Number(p, "max_length_m", o->max_length_m);
+  Number(p, "min_width_m", o->min_width_m);
+  Number(p, "max_width_m", o->max_width_m);
+  Number(p, "wall_thickness_m", o->wall_thickness_m);
+  Number(p, "door_probability", o->door_probability);
+  Number(p, "door_width_m", o->door_width_m);
+  IntIn(p, "side_rooms", o->side_rooms, 0, 20);
+  Number(p, "room_size_m", o->room_size_m);
+  IntIn(p, "clutter_count", o->clutter_count, 0, 100);
+  Number(p, "clutter_size_m", o->clutter_size_m);
 }
 
-void ReadDynamic(Params& p, const LoadOptions& lo, DynamicOptions* o) {
+void ReadDynamic(Reader& p, const LoadOptions& lo, DynamicOptions* o) {
   ReadRoom(p, lo, &o->room);
-  p.IntIn("moving_count", &o->moving_count, 0, 200);
-  p.Double("moving_box_fraction", &o->moving_box_fraction);
-  p.Double("min_moving_size_m", &o->min_moving_size_m);
-  p.Double("max_moving_size_m", &o->max_moving_size_m);
-  p.Double("min_speed_mps", &o->min_speed_mps);
-  p.Double("max_speed_mps", &o->max_speed_mps);
-  p.IntIn("max_waypoints", &o->max_waypoints, 2, 20);
-  p.Double("loop_probability", &o->loop_probability);
+  IntIn(p, "moving_count", o->moving_count, 0, 200);
+  Number(p, "moving_box_fraction", o->moving_box_fraction);
+  Number(p, "min_moving_size_m", o->min_moving_size_m);
+  Number(p, "max_moving_size_m", o->max_moving_size_m);
+  Number(p, "min_speed_mps", o->min_speed_mps);
+  Number(p, "max_speed_mps", o->max_speed_mps);
+  IntIn(p, "max_waypoints", o->max_waypoints, 2, 20);
+  Number(p, "loop_probability", o->loop_probability);
 }
 
 struct Batch {
-  long long count = 10, seed = 1, first = 0;
+  std::int64_t count = 10, seed = 1, first = 0;
 };
 
-Batch ReadBatch(Params& p) {
+Batch ReadBatch(Reader& p) {
   Batch b;
-  if (p.Int("count", &b.count) && (b.count < 1 || b.count > 100000)) {
-    p.FailKey("count", "count = " + std::to_string(b.count) + "; must be in [1, 100000]");
+  if (p.Int64("count", b.count) && (b.count < 1 || b.count > 100000)) {
+    FailKey(p, "count", "count = " + std::to_string(b.count) + "; must be in [1, 100000]");
   }
-  if (p.Int("seed", &b.seed) && b.seed < 0) p.FailKey("seed", "seed = " + std::to_string(b.seed) + "; must be >= 0");
-  if (p.Int("first", &b.first) && b.first < 0) p.FailKey("first", "first = " + std::to_string(b.first) + "; must be >= 0");
+  if (p.Int64("seed", b.seed) && b.seed < 0) FailKey(p, "seed", "seed = " + std::to_string(b.seed) + "; must be >= 0");
+  if (p.Int64("first", b.first) && b.first < 0) FailKey(p, "first", "first = " + std::to_string(b.first) + "; must be >= 0");
   return b;
 }
 
@@ -327,17 +152,17 @@ std::string Resolve(const std::string& path, const std::string& base_dir) {
 
 // Runs `make` and relabels its failures with the table's location.
 template <typename F>
-auto Located(const Params& p, F&& make) -> decltype(make()) {
+auto Located(const Reader& p, F&& make) -> decltype(make()) {
   try {
     return make();
   } catch (const ParseError&) {
     throw;
   } catch (const std::exception& e) {
-    p.Fail(p.line(), e.what());
+    FailTable(p, e.what());
   }
 }
 
-void Finalise(const Params& p, const LoadOptions& lo, Scenario& sc) {
+void Finalise(const Reader& p, const LoadOptions& lo, Scenario& sc) {
   GridOptions g;
   g.robot_radius_m = lo.robot_radius_m;
   g.resolution_m = lo.resolution_m;
@@ -348,50 +173,50 @@ void Finalise(const Params& p, const LoadOptions& lo, Scenario& sc) {
 }
 
 template <typename Options, typename Read, typename Gen>
-void LoadGenerated(Params& p, const LoadOptions& lo, Read read, Gen gen, std::vector<Scenario>* out) {
+void LoadGenerated(Reader& p, const LoadOptions& lo, Read read, Gen gen, std::vector<Scenario>* out) {
   Options o;
   read(p, lo, &o);
   const Batch b = ReadBatch(p);
   p.Finish();
-  if (auto e = Validate(o)) p.Fail(p.line(), *e);
-  for (long long i = 0; i < b.count; ++i) {
+  if (auto e = Validate(o)) FailTable(p, *e);
+  for (std::int64_t i = 0; i < b.count; ++i) {
     out->push_back(Located(p, [&] {
       return gen(o, static_cast<std::uint64_t>(b.seed), static_cast<std::uint64_t>(b.first + i));
     }));
   }
 }
 
-void ReadStartGoal(Params& p, Pose2* start, Vec2* goal) {
+void ReadStartGoal(Reader& p, Pose2* start, Vec2* goal) {
   std::vector<double> v;
   bool have_start = false, have_goal = false;
-  if (p.Numbers("start", &v, 2, 3)) {
+  if (p.Numbers("start", v, 2, 3)) {
     *start = {v[0], v[1], v.size() > 2 ? v[2] : 0.0};
     have_start = true;
   }
-  if (p.Numbers("goal", &v, 2, 2)) {
+  if (p.Numbers("goal", v, 2, 2)) {
     *goal = {v[0], v[1]};
     have_goal = true;
   }
-  const bool sx = p.Double("start_x", &start->x_m), sy = p.Double("start_y", &start->y_m);
-  p.Double("start_yaw", &start->yaw_rad);
-  const bool gx = p.Double("goal_x", &goal->x_m), gy = p.Double("goal_y", &goal->y_m);
+  const bool sx = Number(p, "start_x", start->x_m), sy = Number(p, "start_y", start->y_m);
+  Number(p, "start_yaw", start->yaw_rad);
+  const bool gx = Number(p, "goal_x", goal->x_m), gy = Number(p, "goal_y", goal->y_m);
   have_start = have_start || (sx && sy);
   have_goal = have_goal || (gx && gy);
   if (!have_start || !have_goal) {
-    p.Fail(p.line(), "a start and a goal are required: start = [x, y, yaw] and goal = [x, y] (TOML) or "
+    FailTable(p, "a start and a goal are required: start = [x, y, yaw] and goal = [x, y] (TOML) or "
                      "start_x=..,start_y=..,goal_x=..,goal_y=.. (shorthand)");
   }
 }
 
-void LoadBarn(Params& p, const LoadOptions& lo, const std::string& base_dir, std::vector<Scenario>* out) {
+void LoadBarn(Reader& p, const LoadOptions& lo, const std::string& base_dir, std::vector<Scenario>* out) {
   std::string path;
-  if (!p.String("path", &path)) p.Fail(p.line(), "barn needs a path (a world file or a folder of world_N.world)");
-  long long first = 0, count = -1;
-  if (p.Int("first", &first) && first < 0) p.FailKey("first", "first = " + std::to_string(first) + "; must be >= 0");
-  if (p.Int("count", &count) && count < 1) p.FailKey("count", "count = " + std::to_string(count) + "; must be >= 1");
+  if (!p.String("path", path)) FailTable(p, "barn needs a path (a world file or a folder of world_N.world)");
+  std::int64_t first = 0, count = -1;
+  if (p.Int64("first", first) && first < 0) FailKey(p, "first", "first = " + std::to_string(first) + "; must be >= 0");
+  if (p.Int64("count", count) && count < 1) FailKey(p, "count", "count = " + std::to_string(count) + "; must be >= 1");
   BarnProtocol proto;
-  p.Double("goal_tolerance_m", &proto.goal_tolerance_m);
-  p.Double("timeout_s", &proto.timeout_s);
+  Number(p, "goal_tolerance_m", proto.goal_tolerance_m);
+  Number(p, "timeout_s", proto.timeout_s);
   p.Finish();
   path = Resolve(path, base_dir);
   std::vector<std::string> files;
@@ -401,12 +226,12 @@ void LoadBarn(Params& p, const LoadOptions& lo, const std::string& base_dir, std
       const std::string stem = fs::path(f).stem().string();  // world_N
       if (std::stoll(stem.substr(6)) >= first) files.push_back(std::move(f));
     }
-    if (count > 0 && static_cast<long long>(files.size()) > count) files.resize(static_cast<std::size_t>(count));
-    if (files.empty()) p.Fail(p.line(), "no BARN world with number >= " + std::to_string(first) + " in " + path);
+    if (count > 0 && static_cast<std::int64_t>(files.size()) > count) files.resize(static_cast<std::size_t>(count));
+    if (files.empty()) FailTable(p, "no BARN world with number >= " + std::to_string(first) + " in " + path);
   } else if (fs::exists(path, ec)) {
     files.push_back(path);
   } else {
-    p.Fail(p.line(), "barn path '" + path + "' does not exist");
+    FailTable(p, "barn path '" + path + "' does not exist");
   }
   for (const std::string& f : files) {
     Scenario sc = BarnScenario(f, proto);
@@ -416,24 +241,24 @@ void LoadBarn(Params& p, const LoadOptions& lo, const std::string& base_dir, std
   }
 }
 
-void LoadSdf(Params& p, const LoadOptions& lo, const std::string& base_dir, std::vector<Scenario>* out) {
+void LoadSdf(Reader& p, const LoadOptions& lo, const std::string& base_dir, std::vector<Scenario>* out) {
   std::string path, name;
-  if (!p.String("path", &path)) p.Fail(p.line(), "sdf needs a path to a world file");
+  if (!p.String("path", path)) FailTable(p, "sdf needs a path to a world file");
   Pose2 start;
   Vec2 goal;
   ReadStartGoal(p, &start, &goal);
   double margin = 1.0;
   SdfImportOptions so;
-  p.Double("margin_m", &margin);
-  p.Double("ignore_above_m", &so.ignore_above_m);
-  p.Bool("use_state_poses", &so.use_state_poses);
+  Number(p, "margin_m", margin);
+  Number(p, "ignore_above_m", so.ignore_above_m);
+  p.Bool("use_state_poses", so.use_state_poses);
   Scenario defaults;
-  p.Double("goal_tolerance_m", &defaults.goal_tolerance_m);
-  p.Double("timeout_s", &defaults.timeout_s);
-  p.String("name", &name);
+  Number(p, "goal_tolerance_m", defaults.goal_tolerance_m);
+  Number(p, "timeout_s", defaults.timeout_s);
+  p.String("name", name);
   p.Finish();
-  if (!(margin >= 0.0)) p.FailKey("margin_m", "margin_m must be >= 0");
-  if (auto e = Validate(so)) p.FailKey("ignore_above_m", *e);
+  if (!(margin >= 0.0)) FailKey(p, "margin_m", "margin_m must be >= 0");
+  if (auto e = Validate(so)) FailKey(p, "ignore_above_m", *e);
   Scenario sc = SdfScenario(Resolve(path, base_dir), start, goal, margin, so);
   if (!name.empty()) sc.name = name;
   sc.goal_tolerance_m = defaults.goal_tolerance_m;
@@ -450,26 +275,26 @@ using MapCache = std::map<std::pair<std::string, bool>, std::shared_ptr<const Im
 const char* const kMapStartGoalKeys[] = {"start", "goal", "start_x", "start_y", "start_yaw", "goal_x", "goal_y"};
 const char* const kMapSamplingKeys[] = {"count", "seed", "first", "clearance_m", "min_path_m", "max_path_m", "max_attempts"};
 
-void LoadSampledMap(Params& p, const LoadOptions& lo, const std::string& path, const std::string& base_dir,
+void LoadSampledMap(Reader& p, const LoadOptions& lo, const std::string& path, const std::string& base_dir,
                     MapCache* maps, std::vector<Scenario>* out) {
   MapSamplingOptions so;
   so.grid.robot_radius_m = lo.robot_radius_m;
   so.grid.resolution_m = lo.resolution_m;
   const Batch b = ReadBatch(p);
   so.seed = static_cast<std::uint64_t>(b.seed);
-  p.Double("clearance_m", &so.clearance_m);
-  p.Double("min_path_m", &so.min_path_m);
-  p.Double("max_path_m", &so.max_path_m);
-  p.Double("goal_tolerance_m", &so.goal_tolerance_m);
-  if (p.Double("timeout_s", &so.timeout_s) && !(so.timeout_s > 0.0)) {
-    p.FailKey("timeout_s", "timeout_s must be > 0 (omit it for max(60, 4 * shortest path / 0.3 m/s))");
+  Number(p, "clearance_m", so.clearance_m);
+  Number(p, "min_path_m", so.min_path_m);
+  Number(p, "max_path_m", so.max_path_m);
+  Number(p, "goal_tolerance_m", so.goal_tolerance_m);
+  if (Number(p, "timeout_s", so.timeout_s) && !(so.timeout_s > 0.0)) {
+    FailKey(p, "timeout_s", "timeout_s must be > 0 (omit it for max(60, 4 * shortest path / 0.3 m/s))");
   }
-  p.IntIn("max_attempts", &so.max_attempts, 1, 10000);
+  IntIn(p, "max_attempts", so.max_attempts, 1, 10000);
   MapImportOptions mo;
-  p.Bool("unknown_is_occupied", &mo.unknown_is_occupied);
-  p.String("name", &so.name);
+  p.Bool("unknown_is_occupied", mo.unknown_is_occupied);
+  p.String("name", so.name);
   p.Finish();
-  if (auto e = Validate(so)) p.Fail(p.line(), *e);
+  if (auto e = Validate(so)) FailTable(p, *e);
   const std::string resolved = Resolve(path, base_dir);
   std::shared_ptr<const ImportedMap>& m = (*maps)[{resolved, mo.unknown_is_occupied}];
   if (m == nullptr) m = std::make_shared<const ImportedMap>(ImportMap(resolved, mo));  // once for all `count` scenarios
@@ -479,16 +304,16 @@ void LoadSampledMap(Params& p, const LoadOptions& lo, const std::string& path, c
   for (Scenario& sc : s) out->push_back(std::move(sc));
 }
 
-void LoadMap(Params& p, const LoadOptions& lo, const std::string& base_dir, MapCache* maps,
+void LoadMap(Reader& p, const LoadOptions& lo, const std::string& base_dir, MapCache* maps,
              std::vector<Scenario>* out) {
   std::string path, name;
-  if (!p.String("path", &path)) p.Fail(p.line(), "map needs a path to a map_server YAML file");
+  if (!p.String("path", path)) FailTable(p, "map needs a path to a map_server YAML file");
   if (std::none_of(std::begin(kMapStartGoalKeys), std::end(kMapStartGoalKeys), [&](const char* k) { return p.Contains(k); })) {
     return LoadSampledMap(p, lo, path, base_dir, maps, out);
   }
   for (const char* k : kMapSamplingKeys) {
     if (p.Contains(k)) {
-      p.FailKey(k, std::string("'") + k + "' samples start/goal pairs; give either start and goal (one scenario) or " +
+      FailKey(p, k, std::string("'") + k + "' samples start/goal pairs; give either start and goal (one scenario) or " +
                        "count/seed without them (sampling)");
     }
   }
@@ -496,11 +321,11 @@ void LoadMap(Params& p, const LoadOptions& lo, const std::string& base_dir, MapC
   Vec2 goal;
   ReadStartGoal(p, &start, &goal);
   MapImportOptions mo;
-  p.Bool("unknown_is_occupied", &mo.unknown_is_occupied);
+  p.Bool("unknown_is_occupied", mo.unknown_is_occupied);
   Scenario sc;
-  p.Double("goal_tolerance_m", &sc.goal_tolerance_m);
-  p.Double("timeout_s", &sc.timeout_s);
-  p.String("name", &name);
+  Number(p, "goal_tolerance_m", sc.goal_tolerance_m);
+  Number(p, "timeout_s", sc.timeout_s);
+  p.String("name", name);
   p.Finish();
   const std::string resolved = Resolve(path, base_dir);
   std::shared_ptr<const ImportedMap>& m = (*maps)[{resolved, mo.unknown_is_occupied}];
@@ -542,57 +367,52 @@ void Bounds(const Scenario& sc, Vec2* lo, Vec2* hi) {
 }
 
 Obstacle ReadObstacle(const toml::table& t, const std::string& file) {
-  Params p(file, "[[scenario.obstacle]]", LineOf(t));
-  for (const auto& kv : t) {
-    Param v = FromToml(kv.second);
-    v.line = LineOf(kv.second);
-    p.Add(std::string(kv.first.str()), std::move(v));
-  }
+  Reader p(t, "scenario.obstacle", file);
   Obstacle o;
   std::string shape;
-  if (!p.String("shape", &shape)) p.Fail(p.line(), "obstacle needs shape = \"box\", \"circle\" or \"segment\"");
+  if (!p.String("shape", shape)) FailTable(p, "obstacle needs shape = \"box\", \"circle\" or \"segment\"");
   std::vector<double> v;
   if (shape == "box" || shape == "circle") {
     o.shape = shape == "box" ? Obstacle::Shape::kBox : Obstacle::Shape::kCircle;
-    if (!p.Numbers("pose", &v, 2, 3)) p.Fail(p.line(), shape + " needs pose = [x, y] or [x, y, yaw]");
+    if (!p.Numbers("pose", v, 2, 3)) FailTable(p, shape + " needs pose = [x, y] or [x, y, yaw]");
     o.pose = {v[0], v[1], v.size() > 2 ? v[2] : 0.0};
     if (shape == "box") {
-      if (!p.Numbers("size_m", &v, 2, 2)) p.Fail(p.line(), "box needs size_m = [width, height]");
-      if (!(v[0] > 0.0 && v[1] > 0.0)) p.FailKey("size_m", "size_m: both sizes must be > 0");
+      if (!p.Numbers("size_m", v, 2, 2)) FailTable(p, "box needs size_m = [width, height]");
+      if (!(v[0] > 0.0 && v[1] > 0.0)) FailKey(p, "size_m", "size_m: both sizes must be > 0");
       o.half_width_m = 0.5 * v[0];
       o.half_height_m = 0.5 * v[1];
     } else {
-      if (!p.Double("radius_m", &o.radius_m)) p.Fail(p.line(), "circle needs radius_m");
-      if (!(o.radius_m > 0.0)) p.FailKey("radius_m", "radius_m = " + std::to_string(o.radius_m) + "; must be > 0");
+      if (!Number(p, "radius_m", o.radius_m)) FailTable(p, "circle needs radius_m");
+      if (!(o.radius_m > 0.0)) FailKey(p, "radius_m", "radius_m = " + std::to_string(o.radius_m) + "; must be > 0");
     }
   } else if (shape == "segment") {
     o.shape = Obstacle::Shape::kSegment;
-    if (!p.Numbers("a", &v, 2, 2)) p.Fail(p.line(), "segment needs a = [x, y]");
+    if (!p.Numbers("a", v, 2, 2)) FailTable(p, "segment needs a = [x, y]");
     o.a = {v[0], v[1]};
-    if (!p.Numbers("b", &v, 2, 2)) p.Fail(p.line(), "segment needs b = [x, y]");
+    if (!p.Numbers("b", v, 2, 2)) FailTable(p, "segment needs b = [x, y]");
     o.b = {v[0], v[1]};
   } else {
-    p.FailKey("shape", "shape = \"" + shape + "\"; expected \"box\", \"circle\" or \"segment\"");
+    FailKey(p, "shape", "shape = \"" + shape + "\"; expected \"box\", \"circle\" or \"segment\"");
   }
-  p.Known("waypoints");
+  p.Allow({"waypoints"});
   if (const toml::node* w = t.get("waypoints")) {
     const toml::array* arr = w->as_array();
-    if (arr == nullptr) p.Fail(LineOf(*w), "waypoints must be an array of [x, y] pairs");
+    if (arr == nullptr) FailLine(p, LineOf(*w), "waypoints must be an array of [x, y] pairs");
     for (const toml::node& e : *arr) {
       const toml::array* pt = e.as_array();
       const auto x = pt != nullptr && pt->size() == 2 ? (*pt)[0].value<double>() : std::nullopt;
       const auto y = pt != nullptr && pt->size() == 2 ? (*pt)[1].value<double>() : std::nullopt;
-      if (!x || !y || !std::isfinite(*x) || !std::isfinite(*y)) p.Fail(LineOf(e), "waypoints: each entry must be [x, y] numbers");
+      if (!x || !y || !std::isfinite(*x) || !std::isfinite(*y)) FailLine(p, LineOf(e), "waypoints: each entry must be [x, y] numbers");
       o.waypoints.push_back({*x, *y});
     }
-    if (o.waypoints.size() < 2) p.Fail(LineOf(*w), "waypoints: need at least 2 points");
-    if (o.shape == Obstacle::Shape::kSegment) p.Fail(LineOf(*w), "a segment cannot move");
+    if (o.waypoints.size() < 2) FailLine(p, LineOf(*w), "waypoints: need at least 2 points");
+    if (o.shape == Obstacle::Shape::kSegment) FailLine(p, LineOf(*w), "a segment cannot move");
   }
-  p.Double("speed_mps", &o.speed_mps);
-  p.Bool("loop", &o.loop);
+  Number(p, "speed_mps", o.speed_mps);
+  p.Bool("loop", o.loop);
   p.Finish();
   if (!o.waypoints.empty() && !(o.speed_mps > 0.0 && o.speed_mps <= 5.0)) {
-    p.Fail(p.line(), "moving obstacle: speed_mps = " + std::to_string(o.speed_mps) + "; must be in (0, 5]");
+    FailTable(p, "moving obstacle: speed_mps = " + std::to_string(o.speed_mps) + "; must be in (0, 5]");
   }
   if (!o.waypoints.empty()) o.pose = {o.waypoints[0].x_m, o.waypoints[0].y_m, o.pose.yaw_rad};
   return o;
@@ -600,33 +420,33 @@ Obstacle ReadObstacle(const toml::table& t, const std::string& file) {
 
 void LoadExplicit(const toml::table& t, const std::string& file, const LoadOptions& lo, int ordinal,
                   std::vector<Scenario>* out) {
-  Params p = TomlParams(t, file, "[[scenario]]");
+  Reader p(t, "scenario", file);
   Scenario sc;
   sc.name = fs::path(file).stem().string() + "/" + std::to_string(ordinal);
   sc.source = file;
-  p.String("name", &sc.name);
+  p.String("name", sc.name);
   ReadStartGoal(p, &sc.start, &sc.goal);
-  p.Double("goal_tolerance_m", &sc.goal_tolerance_m);
-  p.Double("timeout_s", &sc.timeout_s);
-  if (!(sc.goal_tolerance_m > 0.0)) p.FailKey("goal_tolerance_m", "goal_tolerance_m must be > 0");
-  if (!(sc.timeout_s > 0.0)) p.FailKey("timeout_s", "timeout_s must be > 0");
-  p.Known("obstacle");
+  Number(p, "goal_tolerance_m", sc.goal_tolerance_m);
+  Number(p, "timeout_s", sc.timeout_s);
+  if (!(sc.goal_tolerance_m > 0.0)) FailKey(p, "goal_tolerance_m", "goal_tolerance_m must be > 0");
+  if (!(sc.timeout_s > 0.0)) FailKey(p, "timeout_s", "timeout_s must be > 0");
+  p.Allow({"obstacle"});
   if (const toml::node* obs = t.get("obstacle")) {
     const toml::array* arr = obs->as_array();
     if (arr == nullptr || !arr->is_array_of_tables()) {
-      p.Fail(LineOf(*obs), "obstacle must be an array of tables: [[scenario.obstacle]]");
+      FailLine(p, LineOf(*obs), "obstacle must be an array of tables: [[scenario.obstacle]]");
     }
     for (const toml::node& e : *arr) sc.obstacles.push_back(ReadObstacle(*e.as_table(), file));
   }
   std::vector<double> lo_v, hi_v;
-  const bool have_lo = p.Numbers("min_corner", &lo_v, 2, 2), have_hi = p.Numbers("max_corner", &hi_v, 2, 2);
+  const bool have_lo = p.Numbers("min_corner", lo_v, 2, 2), have_hi = p.Numbers("max_corner", hi_v, 2, 2);
   p.Finish();
   Vec2 blo, bhi;
   Bounds(sc, &blo, &bhi);
   sc.min_corner = have_lo ? Vec2{lo_v[0], lo_v[1]} : Vec2{blo.x_m - 1.0, blo.y_m - 1.0};
   sc.max_corner = have_hi ? Vec2{hi_v[0], hi_v[1]} : Vec2{bhi.x_m + 1.0, bhi.y_m + 1.0};
   if (!(sc.min_corner.x_m < sc.max_corner.x_m && sc.min_corner.y_m < sc.max_corner.y_m)) {
-    p.Fail(p.line(), "min_corner must be below and left of max_corner");
+    FailTable(p, "min_corner must be below and left of max_corner");
   }
   Finalise(p, lo, sc);
   out->push_back(std::move(sc));
@@ -636,41 +456,50 @@ void LoadExplicit(const toml::table& t, const std::string& file, const LoadOptio
 
 const char* const kKinds[] = {"room", "corridor", "dynamic", "barn", "sdf", "map"};
 
-std::vector<Scenario> LoadShorthand(const std::string& spec, const std::string& kind, const std::string& rest,
-                                    const LoadOptions& lo) {
-  Params p(spec, kind + ":", 0);
+// A shorthand's items ("count=3,seed=1", after an optional path) as a TOML
+// table, so that shorthands and set files are read by one reader: each value
+// is read as a TOML value ("3", "0.5", "true", "[1, 2]") and otherwise kept
+// as text ("../maps/lab.yaml", "lab"). Its keys have no line (0).
+toml::table ShorthandTable(const std::string& spec, const std::string& kind, const std::string& rest) {
   std::vector<std::string> items;
   {
     std::string item;
     std::istringstream in(rest);
     while (std::getline(in, item, ',')) items.push_back(item);
   }
+  toml::table t;
   const bool has_path = kind == "barn" || kind == "sdf" || kind == "map";
   std::size_t i = 0;
   if (has_path) {
     if (items.empty() || items[0].empty() || items[0].find('=') != std::string::npos) {
       throw ParseError(spec, 0, kind + ": needs a path first, e.g. " + kind + ":PATH[,key=value...]");
     }
-    Param v;
-    v.kind = Param::Kind::kRaw;
-    v.text = items[0];
-    p.Add("path", v);
+    t.insert("path", items[0]);
     i = 1;
   }
   for (; i < items.size(); ++i) {
     const std::string& it = items[i];
     const std::size_t eq = it.find('=');
-    if (eq == std::string::npos || eq == 0) {
-      throw ParseError(spec, 0, "expected key=value, found '" + it + "'");
-    }
-    Param v;
-    v.kind = Param::Kind::kRaw;
-    v.text = it.substr(eq + 1);
-    const std::string key = it.substr(0, eq);
+    if (eq == std::string::npos || eq == 0) throw ParseError(spec, 0, "expected key=value, found '" + it + "'");
+    const std::string key = it.substr(0, eq), text = it.substr(eq + 1);
     if (key == "path") throw ParseError(spec, 0, "the path comes first, not as path=");
-    if (p.Contains(key)) throw ParseError(spec, 0, "key '" + key + "' given twice");
-    p.Add(key, v);
+    if (t.contains(key)) throw ParseError(spec, 0, "key '" + key + "' given twice");
+    toml::table value;
+    try {
+      value = toml::parse(std::string_view("v = " + text), std::string_view(spec));
+    } catch (const toml::parse_error&) {
+      value = toml::table{};
+      value.insert("v", text);
+    }
+    t.insert(key, *value.get("v"));  // a copy keeps no source line
   }
+  return t;
+}
+
+std::vector<Scenario> LoadShorthand(const std::string& spec, const std::string& kind, const std::string& rest,
+                                    const LoadOptions& lo) {
+  toml::table items = ShorthandTable(spec, kind, rest);
+  Reader p(items, kind, spec);
   std::vector<Scenario> out;
   MapCache maps;
   if (kind == "room") LoadGenerated<RoomOptions>(p, lo, ReadRoom, GenerateRoom, &out);
@@ -694,12 +523,7 @@ void CheckLoadOptions(const LoadOptions& lo) {
 
 std::vector<Scenario> ParseScenarioSetToml(const std::string& text, const std::string& file, const LoadOptions& lo) {
   CheckLoadOptions(lo);
-  toml::table root;
-  try {
-    root = toml::parse(text, file);
-  } catch (const toml::parse_error& e) {
-    throw ParseError(file, static_cast<int>(e.source().begin.line), std::string(e.description()));
-  }
+  const toml::table root = base::toml_reader::ParseToml(text, file);
   const std::string base_dir = fs::path(file).parent_path().string();
   struct Entry {
     int line;
@@ -738,7 +562,7 @@ std::vector<Scenario> ParseScenarioSetToml(const std::string& text, const std::s
       LoadExplicit(*e.table, file, lo, explicit_count++, &out);
       continue;
     }
-    Params p = TomlParams(*e.table, file, "[[" + e.kind + "]]");
+    Reader p(*e.table, e.kind, file);
     if (e.kind == "room") LoadGenerated<RoomOptions>(p, lo, ReadRoom, GenerateRoom, &out);
     else if (e.kind == "corridor") LoadGenerated<CorridorOptions>(p, lo, ReadCorridor, GenerateCorridor, &out);
     else if (e.kind == "dynamic") LoadGenerated<DynamicOptions>(p, lo, ReadDynamic, GenerateDynamic, &out);

@@ -324,7 +324,7 @@ TEST(MapSamplingSet, RefusalsAreLocated) {
   const std::string typo = Maps().WriteToml("typo.toml", "[[map]]\npath = \"two_rooms.yaml\"\ncount = 2\nmin_path = 1.0\n");
   const ParseError misspelt = LoadError(typo);
   EXPECT_EQ(misspelt.line(), 4);
-  EXPECT_TRUE(Has(misspelt.message(), "did you mean 'min_path_m'?")) << misspelt.what();
+  EXPECT_TRUE(Has(misspelt.message(), "did you mean 'map.min_path_m'?")) << misspelt.what();
   const ParseError zero = LoadError("map:two_rooms.yaml,count=2,timeout_s=0", InMaps());
   EXPECT_TRUE(Has(zero.message(), "timeout_s must be > 0")) << zero.what();
 }

@@ -141,8 +141,8 @@ TEST_P(SetBadInput, GivesLocatedMessage) {
 INSTANTIATE_TEST_SUITE_P(
     Corpus, SetBadInput,
     ::testing::Values(
-        BadSet{"bad_typo.toml", 4, "unknown key 'obstacle_cont' in [[room]]; did you mean 'obstacle_count'?"},
-        BadSet{"bad_type.toml", 4, "key 'width_m' in [[room]] must be a number, found a string"},
+        BadSet{"bad_typo.toml", 4, "unknown key 'room.obstacle_cont' (did you mean 'room.obstacle_count'?)"},
+        BadSet{"bad_type.toml", 4, "room.width_m: expected a number, found a string"},
         BadSet{"bad_empty.toml", 0, "the set defines no scenario"},
         BadSet{"bad_count0.toml", 3, "count = 0; must be in [1, 100000]"},
         BadSet{"bad_unknown_generator.toml", 4, "unknown table or key 'forest'"},
@@ -154,8 +154,8 @@ INSTANTIATE_TEST_SUITE_P(
         BadSet{"bad_single_table.toml", 1, "write [[room]]"},
         BadSet{"does_not_exist.toml", 0, "cannot open scenario set file"},
         BadSet{"room:count=0,seed=1", 0, "count = 0"},
-        BadSet{"room:count=2,seed=1,obstacle_cont=3", 0, "did you mean 'obstacle_count'"},
-        BadSet{"room:count=two", 0, "count = 'two': not an integer"},
+        BadSet{"room:count=2,seed=1,obstacle_cont=3", 0, "did you mean 'room.obstacle_count'"},
+        BadSet{"room:count=two", 0, "room.count: expected an integer, found a string"},
         BadSet{"room:count=2,count=3", 0, "given twice"},
         BadSet{"room:count=2,width_m=1", 0, "RoomOptions::width_m = 1"},
         BadSet{"rooom:count=2", 0, "unknown scenario set kind 'rooom'; did you mean 'room'?"},
@@ -262,7 +262,7 @@ TEST(ScenariosCli, BadSetExitsNonZeroWithTheMessage) {
   if (!std::filesystem::exists(FLCTUNE_CLI)) GTEST_SKIP() << "no CLI at " << FLCTUNE_CLI;
   const auto r = RunCli("scenarios " + Fixture("bad_typo.toml"));
   EXPECT_NE(r.first, 0);
-  EXPECT_NE(r.second.find("bad_typo.toml:4: unknown key 'obstacle_cont'"), std::string::npos) << r.second;
+  EXPECT_NE(r.second.find("bad_typo.toml:4: unknown key 'room.obstacle_cont'"), std::string::npos) << r.second;
   const auto s = RunCli("scenarios room:count=0");
   EXPECT_NE(s.first, 0);
   EXPECT_NE(s.second.find("room:count=0: count = 0"), std::string::npos) << s.second;

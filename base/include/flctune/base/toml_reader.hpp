@@ -8,6 +8,7 @@
 #pragma once
 
 #include <algorithm>
+#include <cmath>
 #include <cstdio>
 #include <cstdint>
 #include <initializer_list>
@@ -131,6 +132,29 @@ class Reader {
     }
     return true;
   }
+  // An array of `lo` to `hi` finite numbers (integers or floats).
+  bool Numbers(const std::string& key, std::vector<double>& out, std::size_t lo, std::size_t hi) {
+    const toml::node* n = Node(key);
+    if (!n) return false;
+    const toml::array* a = n->as_array();
+    if (!a) Fail(key, std::string("expected an array of numbers, found ") + TypeName(*n));
+    out.clear();
+    for (const toml::node& e : *a) {
+      auto v = e.value<double>();
+      if (!v || !(e.is_integer() || e.is_floating_point())) {
+        Fail(key, std::string("expected an array of numbers, found an element of type ") + TypeName(e));
+      }
+      if (!std::isfinite(*v)) Fail(key, "holds a value that is not finite");
+      out.push_back(*v);
+    }
+    if (out.size() < lo || out.size() > hi) {
+      Fail(key, "must hold " + (lo == hi ? std::to_string(lo) : std::to_string(lo) + " to " + std::to_string(hi)) +
+                    " numbers, found " + std::to_string(out.size()));
+    }
+    return true;
+  }
+  // Whether the key is there, without counting it as read.
+  bool Contains(const std::string& key) const { return table_.contains(key); }
   const toml::table* Table(const std::string& key) {
     const toml::node* n = Node(key);
     if (!n) return nullptr;
