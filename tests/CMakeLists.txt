@@ -72,6 +72,10 @@ add_subdirectory(install)  # the consumer project against a staging install
 add_subdirectory(${PROJECT_SOURCE_DIR}/ros/test ros)  # the rostest closed loop (skipped without ROS)
 add_subdirectory(fuzz)
 
+# No source file over 1,000 lines and no function over 150 (scripts/check-sizes).
+add_test(NAME project.sizes COMMAND python3 ${PROJECT_SOURCE_DIR}/scripts/check-sizes ${PROJECT_SOURCE_DIR})
+set_tests_properties(project.sizes PROPERTIES LABELS project)
+
 # pytest (tests/python; Debian's python3-pytest) on the module of the build tree.
 if(FLCTUNE_PYTHON_DIR)
   add_subdirectory(python)
