@@ -75,6 +75,9 @@ add_subdirectory(fuzz)
 # No source file over 1,000 lines and no function over 150 (scripts/check-sizes).
 add_test(NAME project.sizes COMMAND python3 ${PROJECT_SOURCE_DIR}/scripts/check-sizes ${PROJECT_SOURCE_DIR})
 set_tests_properties(project.sizes PROPERTIES LABELS project)
+# Every public header in its module's README; no citation of documents outside the repo (scripts/check-docs).
+add_test(NAME project.docs COMMAND python3 ${PROJECT_SOURCE_DIR}/scripts/check-docs ${PROJECT_SOURCE_DIR})
+set_tests_properties(project.docs PROPERTIES LABELS project)
 
 # pytest (tests/python; Debian's python3-pytest) on the module of the build tree.
 if(FLCTUNE_PYTHON_DIR)
