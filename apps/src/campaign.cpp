@@ -376,26 +376,10 @@ std::string ReportMarkdown(const CampaignConfig& c, const CampaignInputs& in, co
 }
 
 
-}  // namespace
-
-void WriteOutputs(const CampaignConfig& c, const CampaignInputs& in, const NavigationObjective& objective,
-                  const fs::path& dir, const TuneOptions& options, const Bookkeeping& book, double training_best,
-                  std::uint64_t session_start_evals, const nlohmann::json& parallel,
-                  std::chrono::steady_clock::time_point t0, TuneResult& result) {
-  book.Report(result);
-  // A stop signal (SIGINT/SIGTERM) during the outputs ends the run here as
-  // interrupted: the checkpoint is already marked finished, so --resume
-  // writes every output again from it. Each file is written atomically, so
-  // none is ever half-written.
-  const auto stopped = [&] {
-    if (!options.stop || !options.stop->load()) return false;
-    result.status = TuneStatus::kInterrupted;
-    return true;
-  };
-  if (stopped()) return;
-  if (options.status) options.status("writing the tuned rule set");
-  const core::Engine tuned = in.codec.Decode(book.best_genome);
-  const sim::PipelineOptions tuned_pipeline = in.codec.DecodePipeline(book.best_genome);
+// best.* (every rule-set format), best_controller.toml and best_genome.json.
+void WriteTunedController(const CampaignConfig& c, const CampaignInputs& in, const fs::path& dir,
+                          const Bookkeeping& book, const core::Engine& tuned,
+                          const sim::PipelineOptions& tuned_pipeline) {
   core::Engine tuned_named = tuned;
   Write(dir, "best.fll", core::WriteRuleSet(tuned_named, core::RuleSetFormat::kFll));
   Write(dir, "best.json", core::WriteRuleSet(tuned_named, core::RuleSetFormat::kJson));
@@ -411,8 +395,12 @@ void WriteOutputs(const CampaignConfig& c, const CampaignInputs& in, const Navig
                             tuned_pipeline));
   Write(dir, "best_genome.json",
         BestGenomeJson(in.codec.names(), book.best_genome, book.best_validation, book.best_training, book.best_generation));
+}
 
-  if (options.status) options.status("comparing hand-made vs tuned on the test set");
+// The template and the tuned controller on the test set, the first
+// `traced` episodes of each traced for the trajectory plots.
+Comparison CompareOnTest(const CampaignConfig& c, const CampaignInputs& in, const core::Engine& tuned,
+                         const sim::PipelineOptions& tuned_pipeline, int traced) {
   CompareOptions co;
   co.robot = c.robot;
   co.sensor = c.sensor;
@@ -422,23 +410,15 @@ void WriteOutputs(const CampaignConfig& c, const CampaignInputs& in, const Navig
   co.seed = NoiseSeed(c.seed, NoisePurpose::kTest);
   co.threads = c.threads;
   co.weights = c.fitness.weights;
-  const auto tc = std::chrono::steady_clock::now();
-  result.comparison = Compare({{"hand-made", in.template_engine, in.template_pipeline}, {"tuned", tuned, tuned_pipeline}},
-                              in.test, c.test.spec, co);
-  const double compare_s = Since(tc);
-  if (stopped()) return;
-  const std::string comparison_md = ComparisonMarkdown(result.comparison);
-  Write(dir, "comparison.md", comparison_md);
-  Write(dir, "comparison.json", ComparisonJson(result.comparison).dump(1) + "\n");
+  co.traced_scenarios = static_cast<std::size_t>(std::max(0, traced));
+  return Compare({{"hand-made", in.template_engine, in.template_pipeline}, {"tuned", tuned, tuned_pipeline}}, in.test,
+                 c.test.spec, co);
+}
 
-  if (stopped()) return;
-  if (options.status) options.status("evaluating each generation's incumbent on the test set");
-  const std::vector<double> test_costs = IncumbentTestCosts(c, in, objective, book);
-  if (stopped()) return;
-  const bool generalisation = !book.row_incumbent.empty() && book.row_incumbent.size() == book.log.size();
-  if (generalisation) Write(dir, "generalisation.csv", GeneralisationCsv(book.log, test_costs));
-  if (options.status) options.status("writing the report");
-  Write(dir, "convergence.svg", ConvergenceSvg(book.log, generalisation ? test_costs : std::vector<double>{}));
+// mf_<variable>.svg for every tuned input (their names returned) and
+// constants.svg when constants are tuned.
+std::vector<std::string> WriteTunedPlots(const CampaignConfig& c, const CampaignInputs& in, const fs::path& dir,
+                                         const core::Engine& tuned) {
   std::vector<std::string> mf_files;
   for (const core::BreakpointGroup& g : c.spec.breakpoints) {
     for (const std::string& v : g.variables) {
@@ -451,41 +431,27 @@ void WriteOutputs(const CampaignConfig& c, const CampaignInputs& in, const Navig
   std::vector<std::string> constant_outputs;
   for (const core::ConstantGroup& g : c.spec.constants) constant_outputs.push_back(g.output);
   if (!constant_outputs.empty()) Write(dir, "constants.svg", ConstantsSvg(in.template_engine, tuned, constant_outputs));
-  const int trajectories = std::min<int>(c.report_trajectories, static_cast<int>(in.test.size()));
-  {
-    const auto factory = [&](const core::Engine& e, const sim::PipelineOptions& p) {
-      return MakeControllerFactory(
-          std::make_shared<const core::NavigationController>(e, sim::NavigationOptionsFor(c.robot, c.sensor, p.perception)),
-          p, c.robot, c.sensor);
-    };
-    const sim::ControllerFactory hand = factory(in.template_engine, in.template_pipeline);
-    const sim::ControllerFactory best = factory(tuned, tuned_pipeline);
-    for (int k = 0; k < trajectories; ++k) {
-      std::vector<TrajectoryTrace> traces;
-      for (int which = 0; which < 2; ++which) {
-        TrajectoryTrace t;
-        t.label = which == 0 ? "hand-made" : "tuned";
-        t.color = which == 0 ? "#7f7f7f" : "#1f77b4";
-        const std::unique_ptr<sim::Controller> controller = (which == 0 ? hand : best)();
-        sim::EpisodeOptions eo;
-        eo.noise_seed = co.seed;
-        eo.noise_key = static_cast<std::uint64_t>(k);  // the compare's episode k
-        eo.sensor_noise = co.sensor_noise;
-        eo.world = c.world;
-        eo.odometry = c.odometry;
-        eo.trace = &t.rows;
-        t.result = sim::RunEpisode(in.test[static_cast<std::size_t>(k)], c.robot, c.sensor, *controller, eo);
-        traces.push_back(std::move(t));
-      }
-      Write(dir, "trajectory_" + std::to_string(k) + ".svg", TrajectorySvg(in.test[static_cast<std::size_t>(k)], traces));
-    }
-  }
-  if (stopped()) return;
-  result.stats = objective.stats();
-  result.total_s = Since(t0);
-  Write(dir, "report.md", ReportMarkdown(c, in, result, mf_files, !constant_outputs.empty(), trajectories, comparison_md,
-                                          generalisation));
+  return mf_files;
+}
 
+// trajectory_<k>.svg: the hand-made and the tuned controller's traced test
+// episodes k (the comparison's own, CompareOnTest).
+void WriteTrajectories(const CampaignInputs& in, const fs::path& dir, const Comparison& comparison, int trajectories) {
+  for (int k = 0; k < trajectories; ++k) {
+    const std::size_t s = static_cast<std::size_t>(k);
+    std::vector<TrajectoryTrace> traces;
+    for (std::size_t which = 0; which < 2; ++which) {
+      const ControllerRow& row = comparison.rows[which];
+      traces.push_back(TrajectoryTrace{which == 0 ? "hand-made" : "tuned", which == 0 ? "#7f7f7f" : "#1f77b4",
+                                       row.traces[s], row.results[s]});
+    }
+    Write(dir, "trajectory_" + std::to_string(k) + ".svg", TrajectorySvg(in.test[s], traces));
+  }
+}
+
+nlohmann::json SummaryJson(const CampaignConfig& c, const CampaignInputs& in, const Bookkeeping& book,
+                           const TuneResult& result, double training_best, std::uint64_t session_start_evals,
+                           double compare_s, const nlohmann::json& parallel) {
   nlohmann::json s;
   s["format"] = "flctune-campaign-summary";
   s["version"] = 1;
@@ -493,9 +459,8 @@ void WriteOutputs(const CampaignConfig& c, const CampaignInputs& in, const Navig
   s["method"] = opt::ToString(c.optimizer.method);
   s["seed"] = c.seed;
   s["genes"] = in.codec.dimension();
-  s["termination"] = book.finished && result.summary.message == "Run was not called"
-                         ? std::string("finished earlier (outputs rewritten)")
-                         : opt::ToString(result.summary.termination);
+  s["termination"] = result.finished_before ? std::string("finished earlier (outputs rewritten)")
+                                            : opt::ToString(result.summary.termination);
   s["optimizer_message"] = result.summary.message;
   s["generations"] = result.generations;
   s["evaluations"] = result.evaluations;
@@ -530,7 +495,61 @@ void WriteOutputs(const CampaignConfig& c, const CampaignInputs& in, const Navig
                   {"share_outside_rollouts",
                    result.total_s > 0 ? 1.0 - (st.rollout_s + compare_s) / result.total_s : 0.0}};
   s["parallel"] = parallel;
-  Write(dir, "summary.json", s.dump(1) + "\n");
+  return s;
+}
+
+}  // namespace
+
+void WriteOutputs(const CampaignConfig& c, const CampaignInputs& in, const NavigationObjective& objective,
+                  const fs::path& dir, const TuneOptions& options, const Bookkeeping& book, double training_best,
+                  std::uint64_t session_start_evals, const nlohmann::json& parallel,
+                  std::chrono::steady_clock::time_point t0, TuneResult& result) {
+  book.Report(result);
+  // A stop signal (SIGINT/SIGTERM) during the outputs ends the run here as
+  // interrupted: the checkpoint is already marked finished, so --resume
+  // writes every output again from it. Each file is written atomically, so
+  // none is ever half-written.
+  const auto stopped = [&] {
+    if (!options.stop || !options.stop->load()) return false;
+    result.status = TuneStatus::kInterrupted;
+    return true;
+  };
+  const auto status = [&](const char* what) {
+    if (options.status) options.status(what);
+  };
+  if (stopped()) return;
+  status("writing the tuned rule set");
+  const core::Engine tuned = in.codec.Decode(book.best_genome);
+  const sim::PipelineOptions tuned_pipeline = in.codec.DecodePipeline(book.best_genome);
+  WriteTunedController(c, in, dir, book, tuned, tuned_pipeline);
+
+  status("comparing hand-made vs tuned on the test set");
+  const int trajectories = std::min<int>(c.report_trajectories, static_cast<int>(in.test.size()));
+  const auto tc = std::chrono::steady_clock::now();
+  result.comparison = CompareOnTest(c, in, tuned, tuned_pipeline, trajectories);
+  const double compare_s = Since(tc);
+  if (stopped()) return;
+  const std::string comparison_md = ComparisonMarkdown(result.comparison);
+  Write(dir, "comparison.md", comparison_md);
+  Write(dir, "comparison.json", ComparisonJson(result.comparison).dump(1) + "\n");
+
+  if (stopped()) return;
+  status("evaluating each generation's incumbent on the test set");
+  const std::vector<double> test_costs = IncumbentTestCosts(c, in, objective, book);
+  if (stopped()) return;
+  const bool generalisation = !book.row_incumbent.empty() && book.row_incumbent.size() == book.log.size();
+  if (generalisation) Write(dir, "generalisation.csv", GeneralisationCsv(book.log, test_costs));
+  status("writing the report");
+  Write(dir, "convergence.svg", ConvergenceSvg(book.log, generalisation ? test_costs : std::vector<double>{}));
+  const std::vector<std::string> mf_files = WriteTunedPlots(c, in, dir, tuned);
+  WriteTrajectories(in, dir, result.comparison, trajectories);
+  if (stopped()) return;
+  result.stats = objective.stats();
+  result.total_s = Since(t0);
+  Write(dir, "report.md", ReportMarkdown(c, in, result, mf_files, !c.spec.constants.empty(), trajectories, comparison_md,
+                                          generalisation));
+  Write(dir, "summary.json",
+        SummaryJson(c, in, book, result, training_best, session_start_evals, compare_s, parallel).dump(1) + "\n");
 }
 
 }  // namespace internal
@@ -561,17 +580,70 @@ struct Distribution {
 
 // The single-process run; with kMasterWorker, rank 0's part of it (its
 // training batches are evaluated over all ranks).
-TuneResult RunSingle(const CampaignConfig& c, const CampaignInputs& in, const TuneOptions& options, const fs::path& dir,
-                     const nlohmann::json& checkpoint, opt::Problem& problem, const NavigationObjective& objective,
-                     const Distribution& distribution = {}) {
-  const auto t0 = std::chrono::steady_clock::now();
-  TuneResult result;
-  result.run_dir = dir.string();
-  const std::uint64_t validation_seed = NoiseSeed(c.seed, NoisePurpose::kValidation);
-  const std::string fingerprint = WriteResolvedCampaign(c, false);
+class SinglePopulation final : public PopulationRun {
+ public:
+  SinglePopulation(const CampaignConfig& c, const CampaignInputs& in, const fs::path& dir,
+                   const nlohmann::json& checkpoint, opt::Problem& problem, const NavigationObjective& objective,
+                   const Distribution& distribution, Parallelism parallelism, Bookkeeping& book)
+      : c_(c), in_(in), dir_(dir), problem_(problem), objective_(objective), distribution_(distribution),
+        parallelism_(parallelism), book_(book), validation_seed_(NoiseSeed(c.seed, NoisePurpose::kValidation)),
+        fingerprint_(WriteResolvedCampaign(c, false)), state_(Start(c, in, dir, checkpoint, objective, book)) {
+    if (checkpoint.is_null()) StartWithTemplate(objective, in, validation_seed_, book);
+  }
 
-  Bookkeeping book;
-  opt::PopulationState state = [&] {
+  opt::Summary Search(const opt::IslandObserver& generation) override {
+    return opt::Optimize(problem_, state_, c_.optimizer,
+                         [&](const opt::GenerationRecord& rec) { return generation(rec, nullptr); });
+  }
+  void SearchDone() override {
+    if (distribution_.search_done) distribution_.search_done();  // no training evaluation follows
+    if (!write_error_.empty()) throw std::runtime_error(write_error_);
+  }
+  LogRow Record(const opt::GenerationRecord& rec, const opt::MigrationReport*) override {
+    book_.RecordIncumbent(state_.best_x());
+    return LogRow{rec.generation, rec.evaluations, rec.best_f, rec.mean_f, rec.std_f, kNaN, rec.elapsed_s};
+  }
+  double ValidateIncumbents(int generation) override {
+    return Consider(state_.best_x(), state_.best_f(), generation);
+  }
+  bool WriteGenerationCheckpoint() override {
+    try {
+      WriteLogCsv(dir_, book_.log);
+      WriteCheckpoint();
+      return true;
+    } catch (const std::exception& e) {
+      // A full disk or a vanished mount: stop here and say so as it is (the
+      // previous checkpoint is intact), not as an optimizer failure.
+      write_error_ = e.what();
+      return false;
+    }
+  }
+  void ValidateEndCandidates(const opt::Summary& summary) override {
+    // With reevaluate_start the end refinement's point is a candidate even
+    // when its training value did not beat the stored (luckier) best.
+    if (c_.optimizer.nlopt.reevaluate_start && !summary.refined_x.empty()) {
+      Consider(summary.refined_x, summary.refined_f, state_.generation());
+    }
+  }
+  void WriteFinishedCheckpoint() override {
+    WriteCheckpoint();
+    WriteLogCsv(dir_, book_.log);
+  }
+  bool started() const override { return state_.started(); }
+  int generation() const override { return state_.generation(); }
+  std::uint64_t Evaluations() override { return state_.evaluations(); }
+  double TrainingBest() const override { return state_.started() ? state_.best_f() : kNaN; }
+  nlohmann::json Parallel(const TuneResult&) override {
+    return distribution_.describe ? distribution_.describe() : ParallelJson(parallelism_, 1);
+  }
+
+  // Before this session.
+  std::uint64_t SessionStartEvaluations() const { return state_.started() ? state_.evaluations() : 0; }
+
+ private:
+  static opt::PopulationState Start(const CampaignConfig& c, const CampaignInputs& in, const fs::path& dir,
+                                    const nlohmann::json& checkpoint, const NavigationObjective& objective,
+                                    Bookkeeping& book) {
     if (!checkpoint.is_null()) {
       book = ResumeBookkeeping(dir, checkpoint.at("campaign"));
       opt::PopulationState resumed = opt::PopulationState::FromJson(checkpoint.at("optimizer"), book.earlier_generations);
@@ -581,95 +653,42 @@ TuneResult RunSingle(const CampaignConfig& c, const CampaignInputs& in, const Tu
     opt::Batch initial;
     if (c.seed_with_template) initial.push_back(in.codec.template_genome());
     return opt::StartState(c.optimizer, objective.bounds(), initial);
-  }();
-  if (checkpoint.is_null()) {
-    // The template is the first candidate: the tuned controller must beat it
-    // on validation to be reported at all.
-    book.template_validation = objective.AggregatedCosts({in.codec.template_genome()}, in.validation, validation_seed)[0];
-    book.best_genome = in.codec.template_genome();
-    book.best_validation = book.template_validation;
-    book.best_generation = -1;
   }
-
-  auto write_checkpoint = [&](const opt::PopulationState& s) {
-    nlohmann::json j;
-    j["format"] = kCheckpointFormat;
-    j["version"] = kCheckpointVersion;
-    j["fingerprint"] = fingerprint;
-    j["method"] = opt::ToString(c.optimizer.method);
-    j["generation"] = s.generation();
-    j["evaluations"] = s.evaluations();
-    WriteCampaignCheckpoint(dir, std::move(j), book, s.history(), [&](std::size_t from) { return s.ToJson(from); });
-  };
-  auto validate = [&](const std::vector<double>& genome, double training, int generation) {
-    const double cost = Validate(objective, in, validation_seed, genome, book.cache);
-    book.Consider(genome, cost, training, generation);
+  double Consider(const std::vector<double>& genome, double training, int generation) {
+    const double cost = Validate(objective_, in_, validation_seed_, genome, book_.cache);
+    book_.Consider(genome, cost, training, generation);
     return cost;
-  };
-
-  const std::uint64_t session_start_evals = state.started() ? state.evaluations() : 0;
-  int session_generations = 0;
-  std::string write_error;  // the observer's failed write, if any
-  const opt::Observer observer = [&](const opt::GenerationRecord& rec) {
-    double v = kNaN;
-    const bool stopping = options.stop && options.stop->load();
-    if (rec.generation % c.validate_every == 0 || rec.generation >= c.optimizer.stopping.max_generations) {
-      v = validate(state.best_x(), state.best_f(), rec.generation);
-    }
-    book.log.push_back(LogRow{rec.generation, rec.evaluations, rec.best_f, rec.mean_f, rec.std_f, v, rec.elapsed_s});
-    book.RecordIncumbent(state.best_x());
-    try {
-      WriteLogCsv(dir, book.log);
-      write_checkpoint(state);
-    } catch (const std::exception& e) {
-      // A full disk or a vanished mount: stop here and say so as it is (the
-      // previous checkpoint is intact), not as an optimizer failure.
-      write_error = e.what();
-      return opt::Decision::kStop;
-    }
-    ++session_generations;
-    if (options.progress) {
-      options.progress(MakeProgress(c, rec.generation, rec.best_f, book.best_validation, rec.evaluations,
-                                    session_start_evals, session_generations, t0));
-    }
-    return stopping ? opt::Decision::kStop : opt::Decision::kContinue;
-  };
-
-  if (!book.finished) result.summary = opt::Optimize(problem, state, c.optimizer, observer);
-  if (distribution.search_done) distribution.search_done();  // no training evaluation follows
-  if (!write_error.empty()) throw std::runtime_error(write_error);
-  if (!book.finished) {
-    if (result.summary.termination == opt::Termination::kUserStop) {
-      result.status = TuneStatus::kInterrupted;
-      result.generations = state.generation();
-      result.evaluations = state.evaluations();
-      book.Report(result);
-      result.stats = objective.stats();
-      result.total_s = Since(t0);
-      return result;
-    }
-    if (result.summary.termination == opt::Termination::kFailure) {
-      throw std::runtime_error("optimizer failed: " + result.summary.message);
-    }
-    // With reevaluate_start the end refinement's point is a candidate even
-    // when its training value did not beat the stored (luckier) best.
-    if (c.optimizer.nlopt.reevaluate_start && !result.summary.refined_x.empty()) {
-      validate(result.summary.refined_x, result.summary.refined_f, state.generation());
-    }
-    // The end refinement's point (or the last incumbent) is a candidate too.
-    if (state.started()) {
-      const double v = validate(state.best_x(), state.best_f(), state.generation());
-      if (!book.log.empty() && std::isnan(book.log.back().validation)) book.log.back().validation = v;
-    }
-    book.finished = true;
-    write_checkpoint(state);
-    WriteLogCsv(dir, book.log);
   }
-  result.generations = state.generation();
-  result.evaluations = state.evaluations();
-  WriteOutputs(c, in, objective, dir, options, book, state.started() ? state.best_f() : kNaN, session_start_evals,
-               distribution.describe ? distribution.describe() : ParallelJson(options.parallelism, 1), t0, result);
-  return result;
+  void WriteCheckpoint() {
+    nlohmann::json j = CheckpointHeader(c_, fingerprint_, state_.generation());
+    j["evaluations"] = state_.evaluations();
+    WriteCampaignCheckpoint(dir_, std::move(j), book_, state_.history(),
+                            [&](std::size_t from) { return state_.ToJson(from); });
+  }
+
+  const CampaignConfig& c_;
+  const CampaignInputs& in_;
+  const fs::path& dir_;
+  opt::Problem& problem_;
+  const NavigationObjective& objective_;
+  const Distribution& distribution_;
+  Parallelism parallelism_;
+  Bookkeeping& book_;
+  std::uint64_t validation_seed_;
+  std::string fingerprint_;
+  opt::PopulationState state_;
+  std::string write_error_;  // a failed write of the generation step, if any
+};
+
+TuneResult RunSingle(const CampaignConfig& c, const CampaignInputs& in, const TuneOptions& options, const fs::path& dir,
+                     const nlohmann::json& checkpoint, opt::Problem& problem, const NavigationObjective& objective,
+                     const Distribution& distribution = {}) {
+  const auto t0 = std::chrono::steady_clock::now();
+  TuneResult result;
+  result.run_dir = dir.string();
+  Bookkeeping book;
+  SinglePopulation run(c, in, dir, checkpoint, problem, objective, distribution, options.parallelism, book);
+  return RunPopulation(c, in, options, objective, dir, book, run, run.SessionStartEvaluations(), t0, std::move(result));
 }
 
 TuneResult RunSinglePopulation(const CampaignConfig& config, const CampaignInputs& inputs, const TuneOptions& options) {

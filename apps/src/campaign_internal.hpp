@@ -226,6 +226,67 @@ void Agreed(opt::Communicator& comm, bool run_here, F&& body) {
   }
 }
 
+// A fresh run's bookkeeping: the template is the first candidate (the
+// tuned controller must beat it on validation to be reported at all).
+void StartWithTemplate(const NavigationObjective& objective, const CampaignInputs& in, std::uint64_t validation_seed,
+                       Bookkeeping& book);
+
+// The keys every checkpoint.json has: format, version, fingerprint, method,
+// generation.
+nlohmann::json CheckpointHeader(const CampaignConfig& c, const std::string& fingerprint, int generation);
+
+// What differs between the two kinds of campaign run: one population
+// (single process or master–worker, campaign.cpp) and one island of an
+// archipelago (one per rank, campaign_islands.cpp). RunPopulation does the
+// rest, the same for both: after every generation record, validate, log,
+// checkpoint, progress and stop; after the search the end candidates, the
+// finished checkpoint and the outputs. In an island run every member that
+// says "collective" is called on every rank in the same order.
+class PopulationRun {
+ public:
+  virtual ~PopulationRun() = default;
+  // Runs the optimizer to its end, calling `generation` after every one.
+  virtual opt::Summary Search(const opt::IslandObserver& generation) = 0;
+  // Called once after Search (also when the run had finished before and
+  // Search was not called).
+  virtual void SearchDone() {}
+  // The generation's log row (validation NaN); adds the generation's other
+  // records to the book (incumbent, island rows, migrations). Collective.
+  virtual LogRow Record(const opt::GenerationRecord& rec, const opt::MigrationReport* migration) = 0;
+  // Validates the incumbent(s) as of `generation`, keeping the best in the
+  // book; returns the log row's validation value. Collective.
+  virtual double ValidateIncumbents(int generation) = 0;
+  // Writes log.csv (and the other records) and the checkpoint of the
+  // generation just logged; false = stop the search (the write failed and
+  // SearchDone throws the error). Collective.
+  virtual bool WriteGenerationCheckpoint() = 0;
+  // A finished search: the candidates its end produced besides the last
+  // incumbent (an end refinement's start point), validated.
+  virtual void ValidateEndCandidates(const opt::Summary& /*summary*/) {}
+  // A finished search: what the finished checkpoint keeps besides the
+  // bookkeeping (the archipelago's champion). Collective.
+  virtual void RecordEnd() {}
+  // Writes log.csv and the checkpoint marked finished.
+  virtual void WriteFinishedCheckpoint() = 0;
+  virtual bool started() const = 0;
+  virtual int generation() const = 0;
+  // Training evaluations of the run so far (all islands). Collective.
+  virtual std::uint64_t Evaluations() = 0;
+  // The training best the outputs report.
+  virtual double TrainingBest() const = 0;
+  // summary.json's "parallel" object.
+  virtual nlohmann::json Parallel(const TuneResult& result) = 0;
+};
+
+// Steps 2-4 of campaign.hpp on `run`, from the state it holds (fresh or
+// resumed into `book`): `session_start_evals` are the training evaluations
+// before this session (all islands), t0 its start. `result` comes with
+// run_dir, writer and islands set; step 4 runs where result.writer holds.
+TuneResult RunPopulation(const CampaignConfig& c, const CampaignInputs& in, const TuneOptions& options,
+                         const NavigationObjective& objective, const fs::path& dir, Bookkeeping& book,
+                         PopulationRun& run, std::uint64_t session_start_evals,
+                         std::chrono::steady_clock::time_point t0, TuneResult result);
+
 // The island run (campaign_islands.cpp).
 TuneResult RunIslands(const CampaignConfig& c, const CampaignInputs& in, const TuneOptions& options);
 

@@ -1,6 +1,7 @@
 #include "flctune/apps/compare.hpp"
 
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <memory>
@@ -173,9 +174,14 @@ Comparison Compare(const std::vector<CompareEntry>& controllers, const std::vect
   bo.world = o.world;
   bo.odometry = o.odometry;
   bo.progress = o.progress;
-  const std::vector<sim::EpisodeResult> results = sim::RunBatch(factories, scenarios, o.robot, o.sensor, bo);
-  std::vector<ControllerRow> rows(controllers.size());
   const std::size_t ns = scenarios.size();
+  std::vector<ControllerRow> rows(controllers.size());
+  const std::size_t traced = std::min(o.traced_scenarios, ns);
+  for (ControllerRow& r : rows) r.traces.resize(traced);
+  if (traced > 0) {
+    bo.trace = [&](std::size_t c, std::size_t s) { return s < traced ? &rows[c].traces[s] : nullptr; };
+  }
+  const std::vector<sim::EpisodeResult> results = sim::RunBatch(factories, scenarios, o.robot, o.sensor, bo);
   for (std::size_t k = 0; k < controllers.size(); ++k) {
     rows[k].label = controllers[k].label;
     for (std::size_t s = 0; s < ns; ++s) {

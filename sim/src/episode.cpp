@@ -285,6 +285,7 @@ std::vector<EpisodeResult> RunBatch(const std::vector<ControllerFactory>& contro
       if (!controller) throw std::invalid_argument("RunBatch: a ControllerFactory returned null");
       EpisodeOptions eo = episode;
       eo.noise_key = options.noise_keys.empty() ? s : options.noise_keys[s];
+      if (options.trace) eo.trace = options.trace(c, s);
       results[static_cast<std::size_t>(i)] = RunEpisode(scenarios[s], robot, sensor, *controller, eo);
       if (options.progress) {
         std::lock_guard<std::mutex> lock(mu);

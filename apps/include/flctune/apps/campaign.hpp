@@ -132,6 +132,7 @@ struct TuneResult {
   TuneStatus status = TuneStatus::kFinished;
   std::string run_dir;
   opt::Summary summary;               // of this session's optimizer run (empty when resuming a finished run)
+  bool finished_before = false;       // the run had finished in an earlier session: this one wrote the outputs only
   std::vector<double> best_genome;    // validation-best
   double best_validation_cost = 0.0;
   double template_validation_cost = 0.0;

@@ -58,6 +58,9 @@ struct CompareOptions {
   double alpha = 0.01;          // significance level of the verdict; (0, 1)
   // Called after each finished episode with (done, total); may be empty.
   std::function<void(std::size_t, std::size_t)> progress;
+  // Every controller's episodes on the first N scenarios keep their
+  // per-step trace (ControllerRow::traces), for drawing them. Default 0.
+  std::size_t traced_scenarios = 0;
 };
 
 struct ControllerRow {
@@ -70,6 +73,9 @@ struct ControllerRow {
   double mean_cost = 0.0;
   std::vector<sim::EpisodeResult> results;  // per scenario, in set order
   std::vector<double> costs;                // per scenario
+  // The traces of the episodes on the first CompareOptions::traced_scenarios
+  // scenarios (fewer when the set is smaller); empty from Analyse.
+  std::vector<std::vector<sim::TraceRow>> traces;
 };
 
 struct PairedTest {

@@ -177,6 +177,10 @@ struct BatchOptions {
   // Called after each finished episode with (done, total) from a worker
   // thread, serialised by the runner; may be empty.
   std::function<void(std::size_t, std::size_t)> progress;
+  // The trace sink (EpisodeOptions::trace) of episode (controller c,
+  // scenario s), called from a worker thread before it runs; null = no
+  // trace. Each episode needs a sink of its own. May be empty.
+  std::function<std::vector<TraceRow>*(std::size_t c, std::size_t s)> trace;
 };
 
 // Runs every (controller c, scenario s) episode, dynamic schedule.
