@@ -25,29 +25,6 @@ namespace flctune::apps {
 namespace fs = std::filesystem;
 using namespace base::toml_reader;
 
-std::vector<std::string> CostWeights::Validate() const {
-  std::vector<std::string> out;
-  auto nonneg = [&](const char* name, double v) {
-    if (!(v >= 0.0) || !std::isfinite(v)) out.push_back(std::string("CostWeights::") + name + " = " + core::FormatNumber(v) + "; must be finite and >= 0");
-  };
-  auto positive = [&](const char* name, double v) {
-    if (!(v > 0.0) || !std::isfinite(v)) out.push_back(std::string("CostWeights::") + name + " = " + core::FormatNumber(v) + "; must be finite and > 0");
-  };
-  nonneg("failure", failure);
-  nonneg("progress", progress);
-  nonneg("collision", collision);
-  nonneg("time", time);
-  nonneg("path", path);
-  nonneg("smoothness", smoothness);
-  nonneg("clearance", clearance);
-  positive("clearance_target_m", clearance_target_m);
-  positive("time_cap", time_cap);
-  positive("path_cap", path_cap);
-  return out;
-}
-
-const char* ToString(CostAggregate a) { return a == CostAggregate::kCvar ? "cvar" : "mean"; }
-
 int InitialBatchSize(const CampaignConfig& c) {
   // The genome's length is not known before the template is loaded: an
   // algorithm whose population grows with it reports its smallest size here.

@@ -29,7 +29,7 @@
 
 #include <nlohmann/json.hpp>
 
-#include "flctune/apps/campaign_config.hpp"
+#include "flctune/apps/cost.hpp"
 #include "flctune/apps/statistics.hpp"
 #include "flctune/core/engine.hpp"
 #include "flctune/sim/dwa.hpp"

@@ -25,7 +25,7 @@
 // Validation and test episodes use their own fixed seeds (NoiseSeed with
 // kValidation / kTest), the same for every genome and every generation.
 //
-// Per-episode cost (CostWeights, campaign_config.hpp; OT = optimal time =
+// Per-episode cost (CostWeights, cost.hpp; OT = optimal time =
 // shortest path / max_v, the straight start-goal line when the shortest path
 // is unknown; PR = the episode's path_ratio (sim/metrics.hpp), or (path
 // length + final goal distance) / straight line when the shortest path is unknown):
@@ -40,7 +40,7 @@
 #include <memory>
 #include <vector>
 
-#include "flctune/apps/campaign_config.hpp"
+#include "flctune/apps/cost.hpp"
 #include "flctune/apps/controller_codec.hpp"
 #include "flctune/core/codec.hpp"
 #include "flctune/core/navigation.hpp"
