@@ -13,7 +13,7 @@
 
 #include <nlohmann/json.hpp>
 
-#include "cli_run.hpp"
+#include "support/cli.hpp"
 #include "flctune/apps/campaign.hpp"
 #include "flctune/apps/campaign_config.hpp"
 #include "flctune/apps/objective.hpp"
@@ -42,9 +42,9 @@ std::vector<std::vector<std::string>> Csv(const std::string& text) {
 
 TEST(Generalisation, TinyCampaignWritesTheTestCostOfEachGenerationsIncumbent) {
   const fs::path dir = test::TempRoot("flctune_generalisation_test") / "run";
-  const int code = test::Wait(test::Spawn({FLCTUNE_CLI, "tune", kTiny, "--out", dir.string(), "--force", "--set",
-                                           "budget.generations=3", "--progress=none"},
-                                          dir.string() + ".log"));
+  const int code = test::RunCli({"tune", kTiny, "--out", dir.string(), "--force", "--set", "budget.generations=3",
+                                 "--progress=none"},
+                                dir.string() + ".log");
   ASSERT_EQ(code, 0) << test::Slurp(dir.string() + ".log.err");
 
   const auto rows = Csv(test::Slurp(dir / "generalisation.csv"));

@@ -22,7 +22,7 @@
 
 #include <nlohmann/json.hpp>
 
-#include "cli_run.hpp"
+#include "support/cli.hpp"
 #include "flctune/apps/campaign_config.hpp"
 #include "flctune/apps/controller_file.hpp"
 #include "flctune/core/formats.hpp"
@@ -38,30 +38,16 @@ const std::string kTiny = std::string(FLCTUNE_FIXTURES_DIR) + "/apps/tiny.toml";
 
 using test::ExpectSameOutputs;
 using test::Slurp;
+using test::SpawnCli;
 using test::Wait;
+using test::WaitForFile;
 
 fs::path TempRoot() { return test::TempRoot("flctune_campaign_test"); }
-
-pid_t Spawn(std::vector<std::string> args, const fs::path& log) {
-  args.insert(args.begin(), FLCTUNE_CLI);
-  return test::Spawn(args, log);
-}
 
 int Tune(const fs::path& out, const std::vector<std::string>& extra) {
   std::vector<std::string> args = {"tune", kTiny, "--out", out.string()};
   args.insert(args.end(), extra.begin(), extra.end());
-  return Wait(Spawn(args, out.string() + ".log"));
-}
-
-// Waits for `file` to appear (at most ~60 s), polling.
-bool WaitFor(const fs::path& file, pid_t child) {
-  for (int i = 0; i < 30000; ++i) {
-    if (fs::exists(file)) return true;
-    int status = 0;
-    if (::waitpid(child, &status, WNOHANG) == child) return fs::exists(file);
-    std::this_thread::sleep_for(std::chrono::milliseconds(2));
-  }
-  return false;
+  return test::RunCli(args, out.string() + ".log");
 }
 
 // The uninterrupted reference run, shared by the tests (6 generations).
@@ -149,9 +135,9 @@ TEST(Tune, ReportedBestIsTheValidationBestAndDecodesToBestFll) {
 
 TEST(Tune, KilledRunResumesToTheSameBytes) {
   const fs::path d = TempRoot() / "killed";
-  const pid_t pid = Spawn({"tune", kTiny, "--out", d.string(), "--threads", "2", "--set", "budget.generations=6"},
+  const pid_t pid = SpawnCli({"tune", kTiny, "--out", d.string(), "--threads", "2", "--set", "budget.generations=6"},
                           d.string() + ".log");
-  ASSERT_TRUE(WaitFor(d / "checkpoint.json", pid));
+  ASSERT_TRUE(WaitForFile(d / "checkpoint.json", pid));
   ::kill(pid, SIGKILL);
   Wait(pid);
   const nlohmann::json cp = opt::ReadCheckpoint((d / "checkpoint.json").string());
@@ -164,9 +150,9 @@ TEST(Tune, KilledRunResumesToTheSameBytes) {
 // the checkpoint and exit 128 + signal; --resume gives the uninterrupted bytes.
 void InterruptAndResume(int signal, const std::string& name) {
   const fs::path d = TempRoot() / name;
-  const pid_t pid = Spawn({"tune", kTiny, "--out", d.string(), "--threads", "2", "--set", "budget.generations=6"},
+  const pid_t pid = SpawnCli({"tune", kTiny, "--out", d.string(), "--threads", "2", "--set", "budget.generations=6"},
                           d.string() + ".log");
-  ASSERT_TRUE(WaitFor(d / "checkpoint.json", pid));
+  ASSERT_TRUE(WaitForFile(d / "checkpoint.json", pid));
   ::kill(pid, signal);
   const int code = Wait(pid);
   if (code != 0) {
@@ -235,8 +221,8 @@ TEST(Tune, CmaesCampaignKilledOnTwoThreadsResumesToTheBytesOfOneThread) {
   const fs::path d = TempRoot() / "cmaes-killed";
   std::vector<std::string> run = {"tune", kTiny, "--out", d.string(), "--threads", "2"};
   run.insert(run.end(), set.begin(), set.end());
-  const pid_t pid = Spawn(run, d.string() + ".log");
-  ASSERT_TRUE(WaitFor(d / "checkpoint.json", pid));
+  const pid_t pid = SpawnCli(run, d.string() + ".log");
+  ASSERT_TRUE(WaitForFile(d / "checkpoint.json", pid));
   ::kill(pid, SIGKILL);
   Wait(pid);
   args = {"--resume", "--threads", "1"};
@@ -291,7 +277,7 @@ TEST(Tune, PipelineGenesAreTunedAndWrittenToBestController) {
   EXPECT_NEAR(hi.perception.side_outer_rad, 90.0 * 3.141592653589793 / 180.0, 1e-15);
 
   const fs::path d = TempRoot() / "pipeline";
-  ASSERT_EQ(Wait(Spawn({"tune", file, "--out", d.string(), "--threads", "2"}, d.string() + ".log")), 0)
+  ASSERT_EQ(test::RunCli({"tune", file, "--out", d.string(), "--threads", "2"}, d.string() + ".log"), 0)
       << Slurp(d.string() + ".log.err");
   const nlohmann::json genome = nlohmann::json::parse(Slurp(d / "best_genome.json"));
   std::vector<double> best;
@@ -347,8 +333,8 @@ TEST(Tune, ResolvedCampaignWithRobotFileRerunsToTheSameBytes) {
     campaign << text;
   }
   const fs::path first = root / "first", second = root / "second";
-  ASSERT_EQ(Wait(Spawn({"tune", (root / "campaign.toml").string(), "--out", first.string(), "--threads", "1"},
-                       first.string() + ".log")),
+  ASSERT_EQ(test::RunCli({"tune", (root / "campaign.toml").string(), "--out", first.string(), "--threads", "1"},
+                       first.string() + ".log"),
             0)
       << Slurp(first.string() + ".log.err");
   const apps::CampaignConfig resolved =
@@ -356,8 +342,8 @@ TEST(Tune, ResolvedCampaignWithRobotFileRerunsToTheSameBytes) {
   EXPECT_EQ(resolved.world.contact_gate_m, 0.0);
   EXPECT_EQ(resolved.robot.max_v_mps, 0.5);
   EXPECT_EQ(resolved.sensor.min_range_m, 0.8);  // the far preset
-  ASSERT_EQ(Wait(Spawn({"tune", (first / "campaign.toml").string(), "--out", second.string(), "--threads", "1"},
-                       second.string() + ".log")),
+  ASSERT_EQ(test::RunCli({"tune", (first / "campaign.toml").string(), "--out", second.string(), "--threads", "1"},
+                       second.string() + ".log"),
             0)
       << Slurp(second.string() + ".log.err");
   ExpectSameOutputs(first, second, {"campaign.toml"});

@@ -12,7 +12,7 @@
 #include <string>
 #include <vector>
 
-#include "cli_run.hpp"
+#include "support/cli.hpp"
 #include "flctune/core/error.hpp"
 #include "flctune/sim/episode.hpp"
 #include "flctune/sim/grid.hpp"
@@ -118,7 +118,7 @@ TEST(ControllerFile, CliExitsOneWithTheLocatedMessageOnStderr) {
   for (const Bad& b : BadFiles()) {
     const std::string path = Write(b.name, b.text);
     const fs::path log = Root() / (b.name + ".eval");
-    const int code = test::Wait(test::Spawn({FLCTUNE_CLI, "eval", path, "--scenarios", "room:count=1,seed=3"}, log));
+    const int code = test::RunCli({"eval", path, "--scenarios", "room:count=1,seed=3"}, log);
     const std::string err = test::Slurp(log.string() + ".err");
     EXPECT_EQ(code, 1) << b.name << ": " << err;
     EXPECT_NE(err.find(path + ":" + std::to_string(b.line) + ": "), std::string::npos) << b.name << ": " << err;
@@ -217,8 +217,7 @@ TEST(ControllerFile, MapModeOnBarnThroughTheCli) {
   const std::string file = Shipped("handmade_map.toml");
   const int mode_line = LineOf(test::Slurp(file), "mode =");
   const fs::path log = Root() / "barn_map";
-  const int code = test::Wait(
-      test::Spawn({FLCTUNE_CLI, "eval", file, "--scenarios", "barn:" + barn + ",first=0,count=1"}, log));
+  const int code = test::RunCli({"eval", file, "--scenarios", "barn:" + barn + ",first=0,count=1"}, log);
   const std::string err = test::Slurp(log.string() + ".err");
   EXPECT_EQ(code, 1) << err;
   EXPECT_NE(err.find(file + ":" + std::to_string(mode_line) + ": guidance.mode: "), std::string::npos) << err;

@@ -12,7 +12,7 @@
 
 #include <nlohmann/json.hpp>
 
-#include "cli_run.hpp"
+#include "support/cli.hpp"
 #include "flctune/apps/campaign_config.hpp"
 #include "flctune/apps/controller_file.hpp"
 #include "flctune/core/error.hpp"

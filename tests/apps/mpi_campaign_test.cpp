@@ -27,7 +27,7 @@
 
 #include <nlohmann/json.hpp>
 
-#include "cli_run.hpp"
+#include "support/cli.hpp"
 #include "flctune/config.hpp"
 #include "flctune/optimizers/checkpoint.hpp"
 

@@ -17,7 +17,7 @@
 
 #include "flctune/apps/statistics.hpp"
 #include "flctune/base/random.hpp"
-#include "cli_run.hpp"
+#include "support/cli.hpp"
 
 namespace flctune::apps {
 namespace {

@@ -26,7 +26,7 @@
 
 #include <nlohmann/json.hpp>
 
-#include "cli_run.hpp"
+#include "support/cli.hpp"
 #include "flctune/apps/run_directory.hpp"
 #include "flctune/core/error.hpp"
 
@@ -44,18 +44,19 @@ const std::vector<std::string> kSettings = {
 
 using test::Slurp;
 using test::Wait;
+using test::WaitForText;
 
 fs::path Root() { return test::TempRoot("flctune_run_directory_test"); }
 
 std::vector<std::string> TuneArgs(const fs::path& out, std::vector<std::string> extra = {}) {
-  std::vector<std::string> args = {FLCTUNE_CLI, "tune", kTiny, "--out", out.string(), "--progress=plain"};
+  std::vector<std::string> args = {"tune", kTiny, "--out", out.string(), "--progress=plain"};
   args.insert(args.end(), kSettings.begin(), kSettings.end());
   args.insert(args.end(), extra.begin(), extra.end());
   return args;
 }
 
 int Tune(const fs::path& out, std::vector<std::string> extra = {}, const std::vector<std::string>& env = {}) {
-  return Wait(test::Spawn(TuneArgs(out, std::move(extra)), out.string() + ".log", env));
+  return test::RunCli(TuneArgs(out, std::move(extra)), out.string() + ".log", env);
 }
 
 std::string Err(const fs::path& out) { return Slurp(out.string() + ".log.err"); }
@@ -93,16 +94,6 @@ void ExpectRefused(const std::string& text, const std::string& path, const std::
     EXPECT_EQ(e.file(), path) << what;
     EXPECT_EQ(std::string(e.what()).rfind(path, 0), 0u) << what << ": " << e.what();
   }
-}
-
-bool WaitForText(const fs::path& file, const std::string& text, pid_t child) {
-  for (int i = 0; i < 60000; ++i) {
-    if (Slurp(file).find(text) != std::string::npos) return true;
-    int status = 0;
-    if (::waitpid(child, &status, WNOHANG) == child) return false;
-    std::this_thread::sleep_for(std::chrono::milliseconds(2));
-  }
-  return false;
 }
 
 }  // namespace
@@ -251,7 +242,7 @@ TEST(OutputParent, UnwritableIsRefusedBeforeAnyWork) {
   fs::permissions(parent, fs::perms::owner_read | fs::perms::owner_exec);
   if (::geteuid() == 0) parent = "/proc";
   const fs::path d = parent / "run";
-  EXPECT_EQ(Wait(test::Spawn(TuneArgs(d), Root() / "read_only_run.log")), 1);
+  EXPECT_EQ(test::RunCli(TuneArgs(d), Root() / "read_only_run.log"), 1);
   const std::string log = Slurp(Root() / "read_only_run.log.err");
   EXPECT_NE(log.find(d.string() + ": cannot create the run directory"), std::string::npos) << log;
   EXPECT_EQ(log.find("generation"), std::string::npos) << "work started: " << log;
@@ -262,20 +253,20 @@ TEST(OutputParent, AFileInPlaceOfTheParentIsRefused) {
   const fs::path file = Root() / "a_file";
   std::ofstream(file) << "x";
   const fs::path d = file / "run";
-  EXPECT_EQ(Wait(test::Spawn(TuneArgs(d), Root() / "a_file_run.log")), 1);
+  EXPECT_EQ(test::RunCli(TuneArgs(d), Root() / "a_file_run.log"), 1);
   const std::string log = Slurp(Root() / "a_file_run.log.err");
   EXPECT_NE(log.find("is not a directory"), std::string::npos) << log;
 }
 
 TEST(RunDirectoryLock, ASecondRunOnADirectoryInUseIsRefusedWithThePid) {
   const fs::path d = Root() / "locked";
-  const pid_t first = test::Spawn(TuneArgs(d, {"--set", "budget.generations=400"}), d.string() + ".log");
+  const pid_t first = test::SpawnCli(TuneArgs(d, {"--set", "budget.generations=400"}), d.string() + ".log");
   ASSERT_TRUE(WaitForText(d.string() + ".log.err", "generation 1/", first)) << Err(d);
   EXPECT_EQ(apps::RunDirectoryLock::Holder(d.string()), static_cast<long>(first));
   const fs::path second = Root() / "locked_second";
   for (const std::string& mode : {std::string("--resume"), std::string("--force")}) {
     std::vector<std::string> args = TuneArgs(d, {"--set", "budget.generations=400", mode});
-    EXPECT_EQ(Wait(test::Spawn(args, second)), 1) << mode;
+    EXPECT_EQ(test::RunCli(args, second), 1) << mode;
     const std::string log = Slurp(second.string() + ".err");
     EXPECT_NE(log.find(d.string() + ": in use by process " + std::to_string(first)), std::string::npos) << log;
   }
@@ -292,7 +283,7 @@ TEST(RunDirectoryLock, ASecondRunOnADirectoryInUseIsRefusedWithThePid) {
 // --resume (the checkpoint says finished) writes the outputs of the uninterrupted run.
 void InterruptDuringOutputs(int signal, const std::string& status, const std::string& name) {
   const fs::path d = Root() / name;
-  const pid_t pid = test::Spawn(TuneArgs(d), d.string() + ".log");
+  const pid_t pid = test::SpawnCli(TuneArgs(d), d.string() + ".log");
   ASSERT_TRUE(WaitForText(d.string() + ".log.err", status, pid)) << Err(d);
   ::kill(pid, signal);
   ASSERT_EQ(Wait(pid), 128 + signal) << Err(d);

@@ -14,7 +14,7 @@
 
 #include <nlohmann/json.hpp>
 
-#include "apps/cli_run.hpp"
+#include "support/cli.hpp"
 #include "flctune/core/error.hpp"
 
 namespace flctune::apps {
@@ -22,7 +22,6 @@ namespace {
 
 namespace fs = std::filesystem;
 using test::Slurp;
-using test::Spawn;
 using test::Wait;
 
 const std::string kFixtures = FLCTUNE_FIXTURES_DIR "/apps";
@@ -120,9 +119,9 @@ TEST(StudyLoader, SizedSpecPutsTheCountWhereTheLoaderReadsIt) {
 }
 
 int RunStudyCli(const fs::path& out, const std::vector<std::string>& extra = {}) {
-  std::vector<std::string> argv{FLCTUNE_CLI, "study", kTinyStudy, "--out", out.string(), "--threads", "2", "--progress", "plain"};
+  std::vector<std::string> argv{"study", kTinyStudy, "--out", out.string(), "--threads", "2", "--progress", "plain"};
   argv.insert(argv.end(), extra.begin(), extra.end());
-  return Wait(Spawn(argv, out.string() + ".log"));
+  return test::RunCli(argv, out.string() + ".log");
 }
 
 const fs::path& Reference() {
@@ -171,10 +170,10 @@ TEST(Study, TinyStudyWritesTheReport) {
 
 TEST(Study, KilledStudyResumesToTheSameFiles) {
   const fs::path d = Root() / "killed";
-  const pid_t pid = Spawn({FLCTUNE_CLI, "study", kTinyStudy, "--out", d.string(), "--threads", "2"}, d.string() + ".log");
+  const pid_t pid = test::SpawnCli({"study", kTinyStudy, "--out", d.string(), "--threads", "2"}, d.string() + ".log");
   // Kill it once the second campaign has started (the first is finished).
   const fs::path marker = d / "campaigns" / "tiny-seed2" / "checkpoint.json";
-  for (int i = 0; i < 6000 && !fs::exists(marker); ++i) std::this_thread::sleep_for(std::chrono::milliseconds(5));
+  test::WaitForFile(marker, pid);
   ::kill(pid, SIGKILL);
   Wait(pid);
   ASSERT_FALSE(fs::exists(d / "study.md")) << "the study finished before the kill; the test proves less";
@@ -196,7 +195,7 @@ TEST(Study, ResumeReusesFinishedCampaignsAndRefusesAChangedStudy) {
   EXPECT_EQ(RunStudyCli(d), 1);
   EXPECT_NE(Slurp(d.string() + ".log.err").find("exists; --resume to continue"), std::string::npos);
   const std::string changed = WriteStudy("changed", Slurp(kTinyStudy) + "\n[evaluation]\nseed = 5\n");
-  const int code = Wait(Spawn({FLCTUNE_CLI, "study", changed, "--out", d.string(), "--resume"}, d.string() + ".log2"));
+  const int code = test::RunCli({"study", changed, "--out", d.string(), "--resume"}, d.string() + ".log2");
   fs::remove(changed);
   EXPECT_EQ(code, 1);
   EXPECT_NE(Slurp(d.string() + ".log2.err").find("changed since this directory was started"), std::string::npos);

@@ -1,5 +1,7 @@
-// Helpers of the end-to-end tests that run the flctune CLI as a child
-// process (campaign_test.cpp, mpi_campaign_test.cpp).
+// The one set of helpers of the tests that run the flctune CLI as a child
+// process (tests/apps: campaign, MPI, run-directory, study, controller-file
+// and generalisation tests): a temporary root, spawning and waiting,
+// polling a child's output, comparing run directories.
 #pragma once
 
 #include <gtest/gtest.h>
@@ -7,11 +9,14 @@
 #include <unistd.h>
 
 #include <cstdio>
+#include <chrono>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <functional>
 #include <sstream>
 #include <string>
+#include <thread>
 #include <vector>
 
 namespace flctune::test {
@@ -66,6 +71,39 @@ inline int Wait(pid_t pid) {
   ::waitpid(pid, &status, 0);
   if (WIFEXITED(status)) return WEXITSTATUS(status);
   return 128 + (WIFSIGNALED(status) ? WTERMSIG(status) : 0);
+}
+
+// Spawn of the flctune binary under test (FLCTUNE_CLI) with `args`.
+inline pid_t SpawnCli(std::vector<std::string> args, const fs::path& log, const std::vector<std::string>& env = {}) {
+  args.insert(args.begin(), FLCTUNE_CLI);
+  return Spawn(std::move(args), log, env);
+}
+
+// Runs `flctune args...` to its end (SpawnCli, Wait): its exit code.
+inline int RunCli(std::vector<std::string> args, const fs::path& log, const std::vector<std::string>& env = {}) {
+  return Wait(SpawnCli(std::move(args), log, env));
+}
+
+// Polls `ready` every 2 ms for at most `seconds`: true once it holds. When
+// `child` ends first (it is then reaped), the answer is ready() then.
+inline bool WaitUntil(const std::function<bool()>& ready, pid_t child, double seconds = 60.0) {
+  for (int i = 0; i < static_cast<int>(seconds * 500.0); ++i) {
+    if (ready()) return true;
+    int status = 0;
+    if (::waitpid(child, &status, WNOHANG) == child) return ready();
+    std::this_thread::sleep_for(std::chrono::milliseconds(2));
+  }
+  return false;
+}
+
+// WaitUntil `file` exists.
+inline bool WaitForFile(const fs::path& file, pid_t child) {
+  return WaitUntil([&] { return fs::exists(file); }, child);
+}
+
+// WaitUntil `file` holds `text`.
+inline bool WaitForText(const fs::path& file, const std::string& text, pid_t child, double seconds = 120.0) {
+  return WaitUntil([&] { return Slurp(file).find(text) != std::string::npos; }, child, seconds);
 }
 
 // The outputs of a run directory that are functions of the campaign alone.
