@@ -253,22 +253,11 @@ std::string SpreadSvg(const StudyConfig& study, const std::vector<FamilyData>& f
   return s + "</svg>\n";
 }
 
-}  // namespace
-
-StudyOutputs MakeStudyOutputs(const StudyConfig& study, const std::vector<PowerPlan>& plans,
-                              const std::vector<FamilyData>& families, int tests_planned) {
-  const std::vector<StudyTest> tests = Tests(study, plans, families);
-  StudyOutputs out;
-  std::ostringstream md;
-  md << "# Study `" << study.name << "`\n\n";
-  if (!study.description.empty()) md << study.description << "\n\n";
-  md << "Campaigns:";
-  for (const StudyCampaign& c : study.campaigns) md << " `" << c.label << "`";
-  md << ", seeds";
-  for (std::uint64_t s : study.seeds) md << " " << s;
-  md << ". Every controller runs the same episodes of each family (sensor-noise seed " << study.evaluation_seed
-     << (study.noise ? "" : ", noise off") << "). Success rates in %, 95% Wilson intervals.\n\n";
-
+// "## Power plan": each family's plan and the difference its test set can
+// detect; returns the plans as JSON.
+nlohmann::json PowerPlanSection(const StudyConfig& study, const std::vector<PowerPlan>& plans,
+                                const std::vector<FamilyData>& families, const std::vector<StudyTest>& tests,
+                                int tests_planned, std::ostringstream& md) {
   md << "## Power plan\n\n";
   md << "Each resizable family's test set is sized to detect a " << Pct(study.difference)
      << "-point difference in success at " << Pct(study.power) << "% power with McNemar's test at alpha = "
@@ -301,6 +290,13 @@ StudyOutputs MakeStudyOutputs(const StudyConfig& study, const std::vector<PowerP
   }
   md << "\n";
 
+  return jplans;
+}
+
+// "## <family>": each family's success table and plot (added to `svgs`);
+// returns the families as JSON.
+nlohmann::json FamilySections(const std::vector<FamilyData>& families,
+                              std::vector<std::pair<std::string, std::string>>& svgs, std::ostringstream& md) {
   nlohmann::json jfamilies = nlohmann::json::array();
   for (const FamilyData& f : families) {
     md << "## " << f.name << "\n\n" << f.episodes << " episodes:";
@@ -318,9 +314,16 @@ StudyOutputs MakeStudyOutputs(const StudyConfig& study, const std::vector<PowerP
     }
     md << "\n";
     jfamilies.push_back({{"name", f.name}, {"episodes", f.episodes}, {"specs", f.specs}, {"controllers", jrows}});
-    out.svgs.emplace_back("success_" + f.name + ".svg", FamilySvg(f));
+    svgs.emplace_back("success_" + f.name + ".svg", FamilySvg(f));
   }
 
+  return jfamilies;
+}
+
+// "## Spread over seeds": the tuned success per campaign and family over
+// the seeds; returns it as JSON.
+nlohmann::json SpreadSection(const StudyConfig& study, const std::vector<FamilyData>& families,
+                             std::vector<std::pair<std::string, std::string>>& svgs, std::ostringstream& md) {
   md << "## Spread over seeds\n\n![](spread.svg)\n\nTuned success per family: mean over seeds, [min, max], and the "
         "template's.\n\n| campaign | family | mean | min | max | template |\n|---|---|---|---|---|---|\n";
   nlohmann::json jspread = nlohmann::json::array();
@@ -352,8 +355,13 @@ StudyOutputs MakeStudyOutputs(const StudyConfig& study, const std::vector<PowerP
                          {"min", *mn}, {"max", *mx}, {"template", J(tmpl)}});
     }
   }
-  out.svgs.emplace_back("spread.svg", SpreadSvg(study, families));
+  svgs.emplace_back("spread.svg", SpreadSvg(study, families));
 
+  return jspread;
+}
+
+// "## Paired tests": one row per test; returns them as JSON.
+nlohmann::json TestsSection(const StudyConfig& study, const std::vector<StudyTest>& tests, std::ostringstream& md) {
   md << "\n## Paired tests\n\nTuned controller vs its template (hand-made, same pipeline) and every reference, on "
         "the same episodes: McNemar on success, Wilcoxon signed-rank on episode cost (the tuned controller's campaign "
         "weights); Holm over all "
@@ -379,6 +387,13 @@ StudyOutputs MakeStudyOutputs(const StudyConfig& study, const std::vector<PowerP
                       {"power", t.power}, {"verdict", t.verdict}});
   }
 
+  return jtests;
+}
+
+// "## Verdicts": per campaign and family, how many seeds beat each
+// comparator; returns the counts as JSON.
+nlohmann::json VerdictsSection(const StudyConfig& study, const std::vector<FamilyData>& families,
+                               const std::vector<StudyTest>& tests, std::ostringstream& md) {
   // The claims: per campaign and family, how many seeds beat each comparator.
   md << "\n## Verdicts\n\nSeeds (of " << study.seeds.size()
      << ") whose tuned controller is better / not significantly different / worse, per comparator:\n\n";
@@ -409,6 +424,30 @@ StudyOutputs MakeStudyOutputs(const StudyConfig& study, const std::vector<PowerP
       md << "\n";
     }
   }
+  return jverdicts;
+}
+
+}  // namespace
+
+StudyOutputs MakeStudyOutputs(const StudyConfig& study, const std::vector<PowerPlan>& plans,
+                              const std::vector<FamilyData>& families, int tests_planned) {
+  const std::vector<StudyTest> tests = Tests(study, plans, families);
+  StudyOutputs out;
+  std::ostringstream md;
+  md << "# Study `" << study.name << "`\n\n";
+  if (!study.description.empty()) md << study.description << "\n\n";
+  md << "Campaigns:";
+  for (const StudyCampaign& c : study.campaigns) md << " `" << c.label << "`";
+  md << ", seeds";
+  for (std::uint64_t s : study.seeds) md << " " << s;
+  md << ". Every controller runs the same episodes of each family (sensor-noise seed " << study.evaluation_seed
+     << (study.noise ? "" : ", noise off") << "). Success rates in %, 95% Wilson intervals.\n\n";
+
+  const nlohmann::json jplans = PowerPlanSection(study, plans, families, tests, tests_planned, md);
+  const nlohmann::json jfamilies = FamilySections(families, out.svgs, md);
+  const nlohmann::json jspread = SpreadSection(study, families, out.svgs, md);
+  const nlohmann::json jtests = TestsSection(study, tests, md);
+  const nlohmann::json jverdicts = VerdictsSection(study, families, tests, md);
   out.markdown = md.str();
   out.json = {{"format", "flctune-study"},
               {"version", 1},
