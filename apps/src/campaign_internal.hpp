@@ -15,6 +15,7 @@
 #include "flctune/apps/campaign.hpp"
 #include "flctune/apps/run_directory.hpp"
 #include "flctune/base/atomic_file.hpp"
+#include "flctune/optimizers/islands.hpp"
 #include "flctune/optimizers/memetic.hpp"
 #include "run_history.hpp"
 
