@@ -1,5 +1,5 @@
 # apps: the campaign layer (objective = core + sim, statistics, reports) and the flctune CLI.
-flctune_module(NAME apps DEPS flctune::core flctune::sim flctune::optimizers tomlplusplus::tomlplusplus nlohmann_json::nlohmann_json)
+flctune_module(NAME apps DEPS flctune::core flctune::sim flctune::control flctune::optimizers tomlplusplus::tomlplusplus nlohmann_json::nlohmann_json)
 
 file(GLOB cli_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/cli/*.cpp)
 add_executable(flctune ${cli_sources})

@@ -5,7 +5,7 @@
 #   P/lib/libflctune_<module>.a
 #   P/bin/flctune
 #   P/lib/cmake/flctune/flctuneConfig.cmake (+ ConfigVersion, Targets)
-#       find_package(flctune 0.1 REQUIRED)  ->  flctune::core, ::sim, ::optimizers, ::apps (and ::base)
+#       find_package(flctune 0.1 REQUIRED)  ->  flctune::core, ::sim, ::control, ::optimizers, ::apps (and ::base)
 #   P/lib/pkgconfig/flctune.pc
 #       c++ -std=c++17 main.cpp $(pkg-config --cflags --libs flctune)
 #

@@ -26,7 +26,7 @@
 #include "flctune/optimizers/checkpoint.hpp"
 #include "flctune/optimizers/master_worker.hpp"
 #include "flctune/optimizers/memetic.hpp"
-#include "flctune/sim/fuzzy_controller.hpp"
+#include "flctune/control/fuzzy_controller.hpp"
 
 namespace flctune::apps {
 

@@ -10,7 +10,7 @@
 #include "flctune/apps/controller_file.hpp"
 #include "flctune/apps/objective.hpp"
 #include "flctune/core/navigation.hpp"
-#include "flctune/sim/fuzzy_controller.hpp"
+#include "flctune/control/fuzzy_controller.hpp"
 #include "number_text.hpp"
 
 namespace flctune::apps {

@@ -7,9 +7,9 @@
 #include <sstream>
 #include <stdexcept>
 
+#include "flctune/control/fuzzy_controller.hpp"
 #include "flctune/core/formats.hpp"
 #include "flctune/sim/dwa.hpp"
-#include "flctune/sim/fuzzy_controller.hpp"
 #include "flctune/base/toml_reader.hpp"
 
 namespace flctune::apps {
@@ -253,7 +253,7 @@ sim::PipelineOptions PipelineForRobot(sim::PipelineOptions pipeline, const sim::
 sim::ControllerFactory MakeControllerFactory(std::shared_ptr<const core::NavigationController> rules,
                                              const sim::PipelineOptions& pipeline, const sim::RobotDef& robot,
                                              const sim::SensorDef& sensor) {
-  return sim::MakePipelineFactory(sim::MakeFuzzyControllerFactory(std::move(rules)), PipelineForRobot(pipeline, robot),
+  return sim::MakePipelineFactory(control::MakeFuzzyControllerFactory(std::move(rules)), PipelineForRobot(pipeline, robot),
                                   sensor);
 }
 
@@ -267,7 +267,7 @@ std::shared_ptr<const core::NavigationController> MakeNavigationController(const
   if (c.dwa) throw std::invalid_argument(c.path + ": a DWA controller ([dwa]) has no rule set");
   try {
     return std::make_shared<const core::NavigationController>(
-        c.rules, sim::NavigationOptionsFor(robot.robot, robot.sensor, c.pipeline.perception));
+        c.rules, control::NavigationOptionsFor(robot.robot, robot.sensor, c.pipeline.perception));
   } catch (const std::invalid_argument& e) {
     throw std::invalid_argument(c.rules_path + ": " + e.what());
   }

@@ -6,9 +6,9 @@
 #include <vector>
 
 #include "flctune/base/atomic_file.hpp"
+#include "flctune/control/export_c_stages.hpp"
+#include "flctune/control/fuzzy_controller.hpp"
 #include "flctune/core/export_c.hpp"
-#include "flctune/sim/export_c_stages.hpp"
-#include "flctune/sim/fuzzy_controller.hpp"
 
 namespace flctune::apps {
 
@@ -42,9 +42,9 @@ CExportResult WriteCExport(const ControllerFile& controller, const sim::RobotCon
       schema = false;  // not a navigation rule set: the engine alone
     }
     source = schema ? core::ExportC(controller.rules,
-                                    sim::NavigationOptionsFor(robot.robot, robot.sensor, controller.pipeline.perception),
+                                    control::NavigationOptionsFor(robot.robot, robot.sensor, controller.pipeline.perception),
                                     name, controller.rules_path,
-                                    sim::PipelineCStages(controller.pipeline, robot.sensor, name))
+                                    control::PipelineCStages(controller.pipeline, robot.sensor, name))
                     : core::ExportC(controller.rules, name, controller.rules_path);
     result.has_command = schema;
   } catch (const std::invalid_argument& e) {

@@ -99,7 +99,7 @@ sim::ControllerFactory NavigationObjective::Factory(const opt::Genome& genome) c
   const core::Engine engine = s.codec->Decode(genome);
   const sim::PipelineOptions pipeline = s.codec->DecodePipeline(genome);
   return MakeControllerFactory(std::make_shared<const core::NavigationController>(
-                                   engine, sim::NavigationOptionsFor(s.robot, s.sensor, pipeline.perception)),
+                                   engine, control::NavigationOptionsFor(s.robot, s.sensor, pipeline.perception)),
                                pipeline, s.robot, s.sensor);
 }
 
@@ -127,7 +127,7 @@ std::vector<double> NavigationObjective::Costs(const opt::Batch& genomes, const 
         const sim::PipelineOptions pipeline = s.codec->DecodePipeline(genome);
         factories[static_cast<std::size_t>(i)] = MakeControllerFactory(
             std::make_shared<const core::NavigationController>(
-                engine, sim::NavigationOptionsFor(s.robot, s.sensor, pipeline.perception)),
+                engine, control::NavigationOptionsFor(s.robot, s.sensor, pipeline.perception)),
             pipeline, s.robot, s.sensor);
       } catch (...) {
 #pragma omp critical(flctune_objective_error)

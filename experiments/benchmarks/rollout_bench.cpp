@@ -62,11 +62,11 @@
 
 #include "bench.hpp"
 #include "office_map.hpp"
+#include "flctune/apps/controller_file.hpp"
+#include "flctune/control/fuzzy_controller.hpp"
 #include "flctune/core/fll.hpp"
 #include "flctune/core/navigation.hpp"
-#include "flctune/apps/controller_file.hpp"
 #include "flctune/sim/episode.hpp"
-#include "flctune/sim/fuzzy_controller.hpp"
 #include "flctune/sim/guidance.hpp"
 #include "flctune/sim/generators.hpp"
 #include "flctune/sim/scenario_set.hpp"
@@ -239,8 +239,8 @@ int RunRollout(const Args& args) {
   const sim::RobotDef robot;
   const sim::SensorDef sensor;
   auto nav = std::make_shared<const core::NavigationController>(core::ReadFll(text, path),
-                                                                sim::NavigationOptionsFor(robot, sensor));
-  const sim::ControllerFactory factory = sim::MakeFuzzyControllerFactory(nav);
+                                                                control::NavigationOptionsFor(robot, sensor));
+  const sim::ControllerFactory factory = control::MakeFuzzyControllerFactory(nav);
   { sim::World warmup(scenes[0]); }  // Box2D's one-time initialisation outside the timings
 
   // Memory of one World on the map: lazy static fixtures vs all up front.

@@ -12,7 +12,7 @@
 #include <limits>
 #include <sstream>
 
-#include "flctune/core/error.hpp"
+#include "flctune/base/error.hpp"
 
 namespace flctune::sim {
 namespace {

@@ -14,7 +14,7 @@
 #include <set>
 #include <sstream>
 
-#include "flctune/core/error.hpp"
+#include "flctune/base/error.hpp"
 #include "flctune/sim/generators.hpp"
 #include "flctune/sim/grid.hpp"
 #include "flctune/sim/guidance.hpp"

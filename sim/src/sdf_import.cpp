@@ -9,7 +9,7 @@
 #include <limits>
 #include <sstream>
 
-#include "flctune/core/error.hpp"
+#include "flctune/base/error.hpp"
 #include "xml.hpp"
 
 namespace flctune::sim {

@@ -7,8 +7,8 @@
 #include <sstream>
 #include <stdexcept>
 
-#include "flctune/core/error.hpp"
 #include "flctune/base/atomic_file.hpp"
+#include "flctune/base/error.hpp"
 
 namespace flctune::sim {
 namespace {

@@ -3,7 +3,7 @@
 
 #include <cstring>
 
-#include "flctune/core/error.hpp"
+#include "flctune/base/error.hpp"
 
 namespace flctune::sim::xml {
 

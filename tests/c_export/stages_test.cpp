@@ -1,4 +1,4 @@
-// The C export's NAME_command with the pipeline stages (sim/export_c_stages.hpp)
+// The C export's NAME_command with the pipeline stages (control/export_c_stages.hpp)
 // against the C++ pipeline, step by step, in whole simulated episodes: the
 // velocity command and the carrot bit for bit. The C is generated at build
 // time by `flctune export --format c` (tests/CMakeLists.txt) and compiled as

@@ -22,7 +22,7 @@
 #include <initializer_list>
 #include <string>
 
-#include "flctune/core/error.hpp"
+#include "flctune/base/error.hpp"
 
 namespace flctune::fuzz {
 

@@ -23,7 +23,8 @@ endfunction()
 run(${CMAKE_COMMAND} --install ${BUILD_DIR} --prefix ${stage})
 foreach(f lib/cmake/flctune/flctuneConfig.cmake lib/cmake/flctune/flctuneConfigVersion.cmake
           lib/cmake/flctune/flctuneTargets.cmake lib/pkgconfig/flctune.pc bin/flctune
-          include/flctune/config.hpp include/flctune/sim/episode.hpp include/flctune/apps/controller_file.hpp)
+          include/flctune/config.hpp include/flctune/sim/episode.hpp include/flctune/control/fuzzy_controller.hpp
+          include/flctune/apps/controller_file.hpp lib/libflctune_control.a)
   if(NOT EXISTS ${stage}/${f})
     message(FATAL_ERROR "the install lacks ${f}")
   endif()

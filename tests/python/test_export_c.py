@@ -139,7 +139,7 @@ def test_heap_trap_fires(tmp_path):
 
 
 def test_pipeline_stages_compile_strictly_and_call_only_math(tmp_path):
-    """The perception and guidance stages (sim/export_c_stages.hpp) are C99 with
+    """The perception and guidance stages (control/export_c_stages.hpp) are C99 with
     <math.h> only; that they compute what the C++ computes is tests/c_export."""
     for controller in ("handmade_memory", "handmade_map", "handmade_online"):
         path = os.path.join(SOURCE, "configs", "controllers", controller + ".toml")

@@ -5,7 +5,7 @@
 #include <algorithm>
 #include <filesystem>
 
-#include "flctune/core/error.hpp"
+#include "flctune/base/error.hpp"
 #include "flctune/sim/grid.hpp"
 
 namespace flctune::sim {

@@ -8,7 +8,7 @@
 #include <fstream>
 #include <functional>
 
-#include "flctune/core/error.hpp"
+#include "flctune/base/error.hpp"
 #include "flctune/sim/grid.hpp"
 #include "flctune/sim/map_import.hpp"
 #include "flctune/sim/scenario_set.hpp"

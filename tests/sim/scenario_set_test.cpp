@@ -8,7 +8,7 @@
 #include <memory>
 #include <sys/wait.h>
 
-#include "flctune/core/error.hpp"
+#include "flctune/base/error.hpp"
 #include "flctune/sim/generators.hpp"
 #include "flctune/sim/grid.hpp"
 #include "flctune/sim/static_scene.hpp"

@@ -5,8 +5,8 @@
 // What is exported: the rule set (NAME_infer, NAME_infer_r) and, when the
 // rule set has the navigation schema, NAME_command: the NaN policy, fusion
 // and limits of core::NavigationController with the NavigationOptions of
-// the robot (sim::NavigationOptionsFor), after the controller's perception
-// and guidance stages (sim/export_c_stages.hpp: the obstacle memory and
+// the robot (control::NavigationOptionsFor), after the controller's perception
+// and guidance stages (control/export_c_stages.hpp: the obstacle memory and
 // custom sectors bit for bit; guidance follows a path given with each
 // observation, the C code does not plan). Refused with a message: the DWA
 // baseline, and stages on a rule set without the navigation schema.

@@ -42,11 +42,11 @@
 
 #include "flctune/apps/campaign_config.hpp"
 #include "flctune/apps/controller_codec.hpp"
+#include "flctune/control/fuzzy_controller.hpp"
 #include "flctune/core/codec.hpp"
 #include "flctune/core/navigation.hpp"
 #include "flctune/optimizers/problem.hpp"
 #include "flctune/sim/controller.hpp"
-#include "flctune/sim/fuzzy_controller.hpp"
 #include "flctune/sim/episode.hpp"
 
 namespace flctune::apps {
@@ -72,8 +72,8 @@ enum class NoisePurpose : std::uint64_t { kTraining = 1, kValidation = 2, kTest 
 // generation) through flctune::Stream (Purpose::kCampaign). Pure.
 std::uint64_t NoiseSeed(std::uint64_t campaign_seed, NoisePurpose purpose, std::uint64_t generation = 0);
 
-// The controller of a genome runs as sim::FuzzyController (sim/fuzzy_controller.hpp)
-// with sim::NavigationOptionsFor(robot, sensor, perception), inside the
+// The controller of a genome runs as control::FuzzyController (control/fuzzy_controller.hpp)
+// with control::NavigationOptionsFor(robot, sensor, perception), inside the
 // genome's navigation pipeline (sim/pipeline.hpp; MakeControllerFactory).
 
 // Time spent by the objective, for the throughput report (shared by copies

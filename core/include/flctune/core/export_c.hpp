@@ -55,7 +55,7 @@ bool IsCIdentifier(const std::string& name);
 CSource ExportC(const Engine& engine, const std::string& name, const std::string& origin);
 
 // C code of stages that run in front of the navigation step (the
-// simulator's perception and guidance: sim/export_c_stages.hpp writes it).
+// simulator's perception and guidance: control/export_c_stages.hpp writes it).
 // Core splices the text in and knows nothing of what it does. Every member
 // may be empty; all empty: NAME_command is the navigation step alone.
 struct CStageCode {

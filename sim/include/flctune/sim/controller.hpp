@@ -12,7 +12,8 @@
 // A Controller may keep state between steps (Begin() is called at the start
 // of each episode) and is used by one thread at a time; the batch runner
 // makes one per episode through a ControllerFactory. The fuzzy controller of
-// the paper is fuzzy_controller.hpp.
+// the paper is control/fuzzy_controller.hpp (module control: sim does not
+// know core).
 #pragma once
 
 #include <array>

@@ -19,7 +19,7 @@
 #include <string>
 #include <vector>
 
-#include "flctune/core/error.hpp"
+#include "flctune/base/error.hpp"
 #include "flctune/sim/episode.hpp"
 
 namespace flctune::sim {

@@ -1,13 +1,13 @@
-// The navigation pipeline's stages (pipeline.hpp) as C99, for the C export
+// The navigation pipeline's stages (sim/pipeline.hpp) as C99, for the C export
 // of a controller (`flctune export --format c`; core/export_c.hpp splices
 // the text into NAME.h / NAME.c).
 //
 //   perception  the obstacle memory and the custom sectors of
-//               ObstacleMemory::Update (perception.hpp), operation for
+//               ObstacleMemory::Update (sim/perception.hpp), operation for
 //               operation: the same doubles, bit for bit. Its point pool
 //               and cell hash are arrays in NAME_state (capacity from
 //               PerceptionOptions::capacity): no allocation.
-//   guidance    the path following of Guidance::Update (guidance.hpp): the
+//   guidance    the path following of Guidance::Update (sim/guidance.hpp): the
 //               carrot lookahead_m along the path, the goal distance as the
 //               remaining path length, the goal fallback without a path.
 //               The C code does not plan. The path comes with the
@@ -29,7 +29,7 @@
 #include "flctune/sim/pipeline.hpp"
 #include "flctune/sim/sensor.hpp"
 
-namespace flctune::sim {
+namespace flctune::control {
 
 // Points of the path NAME_state holds (NAME_PLAN_CAPACITY in the header).
 inline constexpr int kCPlanCapacity = 4096;
@@ -37,6 +37,7 @@ inline constexpr int kCPlanCapacity = 4096;
 // The stages of `options` for the C functions prefixed `name` (a C
 // identifier, as core::ExportC checks). Throws std::invalid_argument for
 // invalid options or sensor.
-core::CStageCode PipelineCStages(const PipelineOptions& options, const SensorDef& sensor, const std::string& name);
+core::CStageCode PipelineCStages(const sim::PipelineOptions& options, const sim::SensorDef& sensor,
+                                 const std::string& name);
 
-}  // namespace flctune::sim
+}  // namespace flctune::control

@@ -1,9 +1,9 @@
-#include "flctune/sim/fuzzy_controller.hpp"
+#include "flctune/control/fuzzy_controller.hpp"
 
 #include <algorithm>
 #include <stdexcept>
 
-namespace flctune::sim {
+namespace flctune::control {
 
 FuzzyController::FuzzyController(std::shared_ptr<const core::NavigationController> nav) : nav_(std::move(nav)) {
   if (!nav_) throw std::invalid_argument("FuzzyController: null NavigationController");
@@ -12,7 +12,7 @@ FuzzyController::FuzzyController(std::shared_ptr<const core::NavigationControlle
 
 void FuzzyController::Reset() { scratch_.Reset(); }
 
-Command FuzzyController::Act(const Observation& o) {
+sim::Command FuzzyController::Act(const sim::Observation& o) {
   core::NavigationInputs in;
   in.goal_distance_m = o.goal_distance_m;
   in.goal_heading_rad = o.goal_heading_rad;
@@ -21,7 +21,7 @@ Command FuzzyController::Act(const Observation& o) {
   in.sector_right_m = o.sector_right_m;
   in.obstacle_distance_m = o.obstacle_distance_m;
   const core::NavigationOutputs out = nav_->Evaluate(in, scratch_);
-  Command c;
+  sim::Command c;
   c.v_mps = out.v_mps;
   c.w_radps = out.w_radps;
   c.tracking_v_mps = out.tracking_v;
@@ -32,12 +32,12 @@ Command FuzzyController::Act(const Observation& o) {
   return c;
 }
 
-ControllerFactory MakeFuzzyControllerFactory(std::shared_ptr<const core::NavigationController> nav) {
+sim::ControllerFactory MakeFuzzyControllerFactory(std::shared_ptr<const core::NavigationController> nav) {
   if (!nav) throw std::invalid_argument("MakeFuzzyControllerFactory: null NavigationController");
-  return [nav]() -> std::unique_ptr<Controller> { return std::make_unique<FuzzyController>(nav); };
+  return [nav]() -> std::unique_ptr<sim::Controller> { return std::make_unique<FuzzyController>(nav); };
 }
 
-core::NavigationOptions NavigationOptionsFor(const RobotDef& robot, const SensorDef& sensor) {
+core::NavigationOptions NavigationOptionsFor(const sim::RobotDef& robot, const sim::SensorDef& sensor) {
   core::NavigationOptions o;
   o.min_range_m = std::max(sensor.min_range_m, 1e-3);
   o.max_range_m = sensor.max_range_m;
@@ -48,15 +48,15 @@ core::NavigationOptions NavigationOptionsFor(const RobotDef& robot, const Sensor
   return o;
 }
 
-}  // namespace flctune::sim
+}  // namespace flctune::control
 
-namespace flctune::sim {
+namespace flctune::control {
 
-core::NavigationOptions NavigationOptionsFor(const RobotDef& robot, const SensorDef& sensor,
-                                             const PerceptionOptions& perception) {
+core::NavigationOptions NavigationOptionsFor(const sim::RobotDef& robot, const sim::SensorDef& sensor,
+                                             const sim::PerceptionOptions& perception) {
   core::NavigationOptions o = NavigationOptionsFor(robot, sensor);
   o.obstacle_includes_sectors = !perception.custom_sectors;
   return o;
 }
 
-}  // namespace flctune::sim
+}  // namespace flctune::control

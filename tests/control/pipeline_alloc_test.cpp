@@ -9,9 +9,9 @@
 #include <memory>
 #include <new>
 
+#include "flctune/control/fuzzy_controller.hpp"
 #include "flctune/core/formats.hpp"
 #include "flctune/sim/episode.hpp"
-#include "flctune/sim/fuzzy_controller.hpp"
 #include "flctune/sim/generators.hpp"
 #include "flctune/sim/guidance.hpp"
 #include "flctune/sim/pipeline.hpp"
@@ -56,7 +56,7 @@ TEST(PipelineAllocation, NoAllocationPerControlStep) {
   const core::Engine rules = core::ReadRuleSetFile(std::string(FLCTUNE_SOURCE_DIR) + "/configs/controllers/paper_handmade.fll");
   const sim::RobotDef robot;
   const sim::SensorDef sensor;
-  auto nav = std::make_shared<const core::NavigationController>(rules, sim::NavigationOptionsFor(robot, sensor));
+  auto nav = std::make_shared<const core::NavigationController>(rules, control::NavigationOptionsFor(robot, sensor));
   sim::RoomOptions room;
   room.obstacle_count = 20;
   std::vector<sim::Scenario> scenes;
@@ -68,7 +68,7 @@ TEST(PipelineAllocation, NoAllocationPerControlStep) {
     p.perception.custom_sectors = true;
     p.guidance.mode = mode;
     for (const sim::Scenario& s : scenes) {
-      Counting c(std::make_unique<sim::PipelineController>(std::make_unique<sim::FuzzyController>(nav), p, sensor));
+      Counting c(std::make_unique<sim::PipelineController>(std::make_unique<control::FuzzyController>(nav), p, sensor));
       sim::RunEpisode(s, robot, sensor, c, sim::EpisodeOptions{});
       EXPECT_GT(c.steps(), 30) << s.name;
       EXPECT_EQ(c.act_news(), 0) << sim::ToString(mode) << " on " << s.name << ": " << c.act_news()

@@ -1,5 +1,10 @@
 // The paper's fuzzy navigation controller as a sim::Controller.
 //
+// This is the one place where core's controller meets the simulator, which
+// is why it is a module of its own (flctune::control, above core and sim):
+// sim knows controllers only as the sim::Controller interface, core knows
+// nothing of robots.
+//
 // Adapter only: core::NavigationController (core/navigation.hpp) does the
 // work, including the NaN policy for blind-spot readings. Per control step:
 //   NavigationInputs{goal_distance, goal_heading, sector_left/center/right,
@@ -18,14 +23,14 @@
 #include "flctune/sim/robot.hpp"
 #include "flctune/sim/sensor.hpp"
 
-namespace flctune::sim {
+namespace flctune::control {
 
-class FuzzyController : public Controller {
+class FuzzyController : public sim::Controller {
  public:
   // Throws std::invalid_argument for a null controller.
   explicit FuzzyController(std::shared_ptr<const core::NavigationController> nav);
   void Reset() override;
-  Command Act(const Observation& observation) override;
+  sim::Command Act(const sim::Observation& observation) override;
 
  private:
   std::shared_ptr<const core::NavigationController> nav_;
@@ -33,15 +38,21 @@ class FuzzyController : public Controller {
 };
 
 // One FuzzyController per call, sharing `nav`.
-ControllerFactory MakeFuzzyControllerFactory(std::shared_ptr<const core::NavigationController> nav);
+sim::ControllerFactory MakeFuzzyControllerFactory(std::shared_ptr<const core::NavigationController> nav);
 
 // NavigationOptions matching a robot and sensor: the sensor's range and
 // control period, the robot's speed and turn-rate limits; the blind-spot
 // memory keeps the core defaults.
-core::NavigationOptions NavigationOptionsFor(const RobotDef& robot, const SensorDef& sensor);
+core::NavigationOptions NavigationOptionsFor(const sim::RobotDef& robot, const sim::SensorDef& sensor);
 // ... behind a perception stage: with custom sectors, obstacle_distance keeps
 // its own window (core::NavigationOptions::obstacle_includes_sectors off).
-core::NavigationOptions NavigationOptionsFor(const RobotDef& robot, const SensorDef& sensor,
-                                             const PerceptionOptions& perception);
+core::NavigationOptions NavigationOptionsFor(const sim::RobotDef& robot, const sim::SensorDef& sensor,
+                                             const sim::PerceptionOptions& perception);
 
+}  // namespace flctune::control
+
+// Until apps/src/campaign.cpp and compare.cpp (being refactored on another
+// branch of issue 16) say control::NavigationOptionsFor: their spelling.
+namespace flctune::sim {
+using control::NavigationOptionsFor;
 }  // namespace flctune::sim

@@ -1,18 +1,24 @@
 // C99 text of the perception and guidance stages (export_c_stages.hpp).
-// Each expression below is the C++ expression of perception.cpp or
-// guidance.cpp on the same operands in the same order; constants the C++
+// Each expression below is the C++ expression of sim/src/perception.cpp or
+// sim/src/guidance.cpp on the same operands in the same order; constants the C++
 // computes from the options (cosines, squared ranges, sums) are computed
 // here the same way and written as exact literals, so the C computes the
 // same doubles.
-#include "flctune/sim/export_c_stages.hpp"
+#include "flctune/control/export_c_stages.hpp"
 
 #include <algorithm>
 #include <cmath>
 #include <sstream>
 #include <stdexcept>
 
-namespace flctune::sim {
+namespace flctune::control {
 namespace {
+
+using sim::GuidanceMode;
+using sim::GuidanceOptions;
+using sim::PerceptionOptions;
+using sim::PipelineOptions;
+using sim::SensorDef;
 
 constexpr double kPi = 3.141592653589793;
 
@@ -31,7 +37,7 @@ std::string Upper(const std::string& s) {
   return out;
 }
 
-// The C of ObstacleMemory (perception.cpp).
+// The C of ObstacleMemory (sim/src/perception.cpp).
 void Perception(const PerceptionOptions& o, const SensorDef& sensor, const std::string& name, core::CStageCode* out) {
   const std::string up = Upper(name);
   const int n = sensor.num_rays;
@@ -168,7 +174,7 @@ void Perception(const PerceptionOptions& o, const SensorDef& sensor, const std::
                "    in.sector_right_m = sectors[2];\n    in.obstacle_distance_m = sectors[3];\n  }\n";
 }
 
-// The C of Guidance::Update's path following (guidance.cpp).
+// The C of Guidance::Update's path following (sim/src/guidance.cpp).
 void Guide(const GuidanceOptions& g, const std::string& name, core::CStageCode* out) {
   const std::string up = Upper(name);
   out->doc += std::string(" *   guidance (\"") + ToString(g.mode) +
@@ -271,4 +277,4 @@ core::CStageCode PipelineCStages(const PipelineOptions& options, const SensorDef
   return code;
 }
 
-}  // namespace flctune::sim
+}  // namespace flctune::control

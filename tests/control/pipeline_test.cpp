@@ -1,6 +1,7 @@
-// The navigation pipeline around the fuzzy controller: the identity when
-// everything is off (today's episodes bit for bit), determinism across
-// thread counts with memory and every guidance mode, and episode isolation.
+// The navigation pipeline (sim/pipeline.hpp) around the fuzzy controller
+// (control/fuzzy_controller.hpp): the identity when everything is off
+// (today's episodes bit for bit), determinism across thread counts with
+// memory and every guidance mode, and episode isolation.
 #include "flctune/sim/pipeline.hpp"
 
 #include <gtest/gtest.h>
@@ -11,13 +12,16 @@
 #include <string>
 #include <vector>
 
+#include "flctune/control/fuzzy_controller.hpp"
 #include "flctune/core/formats.hpp"
 #include "flctune/sim/episode.hpp"
-#include "flctune/sim/fuzzy_controller.hpp"
 #include "flctune/sim/generators.hpp"
 
 namespace flctune::sim {
 namespace {
+
+using control::FuzzyController;
+using control::MakeFuzzyControllerFactory;
 
 constexpr double kDeg = 3.141592653589793 / 180.0;
 
@@ -25,7 +29,7 @@ std::shared_ptr<const core::NavigationController> Handmade(const PerceptionOptio
   static const core::Engine engine =
       core::ReadRuleSetFile(std::string(FLCTUNE_SOURCE_DIR) + "/configs/controllers/paper_handmade.fll");
   return std::make_shared<const core::NavigationController>(
-      engine, NavigationOptionsFor(RobotDef{}, SensorDef{}, perception));
+      engine, control::NavigationOptionsFor(RobotDef{}, SensorDef{}, perception));
 }
 
 std::vector<Scenario> Mixed() {
