@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <optional>
 #include <queue>
 #include <sstream>
 #include <stdexcept>
@@ -223,15 +224,23 @@ std::string NearestText(const std::vector<Obstacle>& obstacles, Vec2 p) {
   return m.str();
 }
 
-}  // namespace
-
-PathResult ShortestPath(const OccupancyGrid& grid_in, const std::vector<Obstacle>& obstacles,
-                        double robot_radius_m, Vec2 start, Vec2 goal) {
+PathResult Unreachable(double robot_radius_m, Vec2 start, Vec2 goal) {
   PathResult out;
-  const int sx = grid_in.CellX(start.x_m), sy = grid_in.CellY(start.y_m);
-  const int gx = grid_in.CellX(goal.x_m), gy = grid_in.CellY(goal.y_m);
-  const int w = grid_in.width(), h = grid_in.height();
+  out.status = PathResult::Status::kUnreachable;
+  out.message = "no collision-free path for a robot of radius " + std::to_string(robot_radius_m) + " m from start " +
+                PointText(start) + " to goal " + PointText(goal);
+  return out;
+}
+
+// Why no search can start: an end outside the grid, or an end closer to an
+// obstacle than the robot radius; nullopt when both ends are usable.
+std::optional<PathResult> CheckEnds(const OccupancyGrid& grid, const std::vector<Obstacle>& obstacles,
+                                    double robot_radius_m, Vec2 start, Vec2 goal) {
+  const int sx = grid.CellX(start.x_m), sy = grid.CellY(start.y_m);
+  const int gx = grid.CellX(goal.x_m), gy = grid.CellY(goal.y_m);
+  const int w = grid.width(), h = grid.height();
   auto inside = [&](int x, int y) { return x >= 0 && y >= 0 && x < w && y < h; };
+  PathResult out;
   if (!inside(sx, sy) || !inside(gx, gy) || !std::isfinite(start.x_m + start.y_m + goal.x_m + goal.y_m)) {
     out.status = PathResult::Status::kOutsideGrid;
     out.message = "start " + PointText(start) + " or goal " + PointText(goal) + " lies outside the world extent";
@@ -249,6 +258,164 @@ PathResult ShortestPath(const OccupancyGrid& grid_in, const std::vector<Obstacle
                   " m to an obstacle (" + NearestText(obstacles, goal) + ")";
     return out;
   }
+  return std::nullopt;
+}
+
+// The eight moves of the search: four straight, then four diagonal.
+constexpr int kDx[8] = {1, -1, 0, 0, 1, 1, -1, -1};
+constexpr int kDy[8] = {0, 0, 1, -1, 1, -1, 1, -1};
+
+// Connectivity, by a plain O(N) flood fill with the search's moves: an
+// unreachable goal is then reported without running Theta* (whose
+// line-of-sight checks make an exhaustive search much dearer).
+bool FloodReaches(const OccupancyGrid& grid, int s_id, int g_id) {
+  const int w = grid.width();
+  std::vector<std::uint8_t> seen(static_cast<std::size_t>(w) * grid.height(), 0);
+  std::vector<int> queue;
+  queue.reserve(1024);
+  queue.push_back(s_id);
+  seen[s_id] = 1;
+  bool reached = false;
+  for (std::size_t head = 0; head < queue.size() && !reached; ++head) {
+    const int c = queue[head], cx = c % w, cy = c / w;
+    for (int k = 0; k < 8; ++k) {
+      const int nx = cx + kDx[k], ny = cy + kDy[k];
+      if (grid.Blocked(nx, ny)) continue;
+      if (k >= 4 && (grid.Blocked(cx + kDx[k], cy) || grid.Blocked(cx, cy + kDy[k]))) continue;
+      const int nid = ny * w + nx;
+      if (seen[nid]) continue;
+      seen[nid] = 1;
+      if (nid == g_id) reached = true;
+      queue.push_back(nid);
+    }
+  }
+  return reached;
+}
+
+// Lazy Theta* (Nash, Koenig & Tovey, AAAI 2010): a neighbour is given its
+// grandparent as parent optimistically; the line of sight is checked once,
+// when the node is expanded, and on failure the best closed neighbour
+// becomes its parent. One check per expansion instead of eight.
+class LazyThetaStar {
+ public:
+  LazyThetaStar(const OccupancyGrid& grid, Vec2 start, Vec2 goal, int s_id, int g_id)
+      : grid_(grid), w_(grid.width()), start_(start), goal_(goal), s_id_(s_id), g_id_(g_id) {
+    const std::size_t n = static_cast<std::size_t>(w_) * grid.height();
+    g_.assign(n, std::numeric_limits<double>::infinity());
+    parent_.assign(n, -1);
+    closed_.assign(n, 0);
+  }
+
+  // Runs the search; false when the goal got no parent.
+  bool Run() {
+    g_[s_id_] = 0.0;
+    parent_[s_id_] = s_id_;
+    open_.push({Dist(start_, goal_), s_id_});
+    while (!open_.empty()) {
+      const int s = open_.top().second;
+      open_.pop();
+      if (closed_[s]) continue;
+      const Vec2 ps = Pos(s);
+      if (s != s_id_ && parent_[s] != s && !grid_.LineOfSight(Pos(parent_[s]), ps)) Relink(s, ps);
+      if (s == g_id_) break;
+      closed_[s] = 1;
+      Expand(s, ps);
+    }
+    return parent_[g_id_] >= 0;
+  }
+
+  double length_m() const { return g_[g_id_]; }
+
+  // Start, turning points, goal.
+  std::vector<Vec2> Waypoints() const {
+    std::vector<Vec2> waypoints;
+    for (int id = g_id_;; id = parent_[id]) {
+      waypoints.push_back(Pos(id));
+      if (id == s_id_) break;
+    }
+    std::reverse(waypoints.begin(), waypoints.end());
+    return waypoints;
+  }
+
+ private:
+  // Parents farther than kMaxParentCells are not offered: it bounds each
+  // line-of-sight check (and so the whole search) at the price of a bend
+  // point within half a cell of a straight line every ~6 m.
+  static constexpr int kMaxParentCells = 128;
+
+  Vec2 Pos(int id) const {
+    if (id == s_id_) return start_;
+    if (id == g_id_) return goal_;
+    return grid_.CellCentre(id % w_, id / w_);
+  }
+  static double Dist(Vec2 a, Vec2 b) { return Hypot(a.x_m - b.x_m, a.y_m - b.y_m); }
+  bool ValidMove(int cx, int cy, int k) const {
+    if (grid_.Blocked(cx + kDx[k], cy + kDy[k])) return false;
+    return k < 4 || !(grid_.Blocked(cx + kDx[k], cy) || grid_.Blocked(cx, cy + kDy[k]));
+  }
+
+  // The optimistic parent of `s` is not in sight: the best closed neighbour
+  // becomes its parent.
+  void Relink(int s, Vec2 ps) {
+    const int cx = s % w_, cy = s / w_;
+    double best = std::numeric_limits<double>::infinity();
+    int best_parent = -1;
+    for (int k = 0; k < 8; ++k) {
+      if (!ValidMove(cx, cy, k)) continue;
+      const int nid = (cy + kDy[k]) * w_ + (cx + kDx[k]);
+      if (!closed_[nid]) continue;
+      const double c = g_[nid] + Dist(Pos(nid), ps);
+      if (c < best) {
+        best = c;
+        best_parent = nid;
+      }
+    }
+    g_[s] = best;
+    parent_[s] = best_parent;  // exists: s was reached from a closed neighbour
+  }
+
+  // Offers `s`'s parent (or `s` itself, when the parent is too far) to every
+  // open neighbour.
+  void Expand(int s, Vec2 ps) {
+    const int cx = s % w_, cy = s / w_;
+    const int par = parent_[s];
+    const Vec2 pp = Pos(par);
+    for (int k = 0; k < 8; ++k) {
+      if (!ValidMove(cx, cy, k)) continue;
+      const int nid = (cy + kDy[k]) * w_ + (cx + kDx[k]);
+      if (closed_[nid]) continue;
+      const Vec2 pn = Pos(nid);
+      const bool near = std::abs(par % w_ - (cx + kDx[k])) <= kMaxParentCells &&
+                        std::abs(par / w_ - (cy + kDy[k])) <= kMaxParentCells;
+      const int cand_parent = near ? par : s;
+      const double cand = near ? g_[par] + Dist(pp, pn) : g_[s] + Dist(ps, pn);
+      if (cand < g_[nid]) {
+        g_[nid] = cand;
+        parent_[nid] = cand_parent;
+        open_.push({cand + Dist(pn, goal_), nid});
+      }
+    }
+  }
+
+  using Entry = std::pair<double, int>;
+  const OccupancyGrid& grid_;
+  const int w_;
+  const Vec2 start_, goal_;
+  const int s_id_, g_id_;
+  std::vector<double> g_;
+  std::vector<int> parent_;
+  std::vector<std::uint8_t> closed_;
+  std::priority_queue<Entry, std::vector<Entry>, std::greater<Entry>> open_;
+};
+
+}  // namespace
+
+PathResult ShortestPath(const OccupancyGrid& grid_in, const std::vector<Obstacle>& obstacles,
+                        double robot_radius_m, Vec2 start, Vec2 goal) {
+  if (std::optional<PathResult> refused = CheckEnds(grid_in, obstacles, robot_radius_m, start, goal)) return *refused;
+  const int sx = grid_in.CellX(start.x_m), sy = grid_in.CellY(start.y_m);
+  const int gx = grid_in.CellX(goal.x_m), gy = grid_in.CellY(goal.y_m);
+  const int w = grid_in.width();
   // The exact points are clear; their cells may still be blocked at the centre
   // (discretisation). Free those two cells in a copy so the search can start.
   const OccupancyGrid* grid = &grid_in;
@@ -259,6 +426,7 @@ PathResult ShortestPath(const OccupancyGrid& grid_in, const std::vector<Obstacle
     patched.SetBlocked(gx, gy, false);
     grid = &patched;
   }
+  PathResult out;
   const Vec2 d = {goal.x_m - start.x_m, goal.y_m - start.y_m};
   if ((sx == gx && sy == gy) || grid->LineOfSight(start, goal)) {
     out.status = PathResult::Status::kFound;
@@ -266,122 +434,13 @@ PathResult ShortestPath(const OccupancyGrid& grid_in, const std::vector<Obstacle
     out.waypoints = {start, goal};
     return out;
   }
-
-  const std::size_t n = static_cast<std::size_t>(w) * h;
   const int s_id = sy * w + sx, g_id = gy * w + gx;
-  static constexpr int kDx[8] = {1, -1, 0, 0, 1, 1, -1, -1};
-  static constexpr int kDy[8] = {0, 0, 1, -1, 1, -1, 1, -1};
-  // Connectivity first, by a plain O(N) flood fill with the same moves: an
-  // unreachable goal is then reported without running Theta* (whose
-  // line-of-sight checks make an exhaustive search much dearer).
-  {
-    std::vector<std::uint8_t> seen(n, 0);
-    std::vector<int> queue;
-    queue.reserve(1024);
-    queue.push_back(s_id);
-    seen[s_id] = 1;
-    bool reached = false;
-    for (std::size_t head = 0; head < queue.size() && !reached; ++head) {
-      const int c = queue[head], cx = c % w, cy = c / w;
-      for (int k = 0; k < 8; ++k) {
-        const int nx = cx + kDx[k], ny = cy + kDy[k];
-        if (grid->Blocked(nx, ny)) continue;
-        if (k >= 4 && (grid->Blocked(cx + kDx[k], cy) || grid->Blocked(cx, cy + kDy[k]))) continue;
-        const int nid = ny * w + nx;
-        if (seen[nid]) continue;
-        seen[nid] = 1;
-        if (nid == g_id) reached = true;
-        queue.push_back(nid);
-      }
-    }
-    if (!reached) {
-      out.status = PathResult::Status::kUnreachable;
-      out.message = "no collision-free path for a robot of radius " + std::to_string(robot_radius_m) +
-                    " m from start " + PointText(start) + " to goal " + PointText(goal);
-      return out;
-    }
-  }
-  std::vector<double> g(n, std::numeric_limits<double>::infinity());
-  std::vector<int> parent(n, -1);
-  std::vector<std::uint8_t> closed(n, 0);
-  auto pos = [&](int id) -> Vec2 {
-    if (id == s_id) return start;
-    if (id == g_id) return goal;
-    return grid->CellCentre(id % w, id / w);
-  };
-  auto dist = [](Vec2 a, Vec2 b) { return Hypot(a.x_m - b.x_m, a.y_m - b.y_m); };
-  using Entry = std::pair<double, int>;
-  std::priority_queue<Entry, std::vector<Entry>, std::greater<Entry>> open;
-  g[s_id] = 0.0;
-  parent[s_id] = s_id;
-  open.push({dist(start, goal), s_id});
-  // Lazy Theta* (Nash, Koenig & Tovey, AAAI 2010): a neighbour is given its
-  // grandparent as parent optimistically; the line of sight is checked once,
-  // when the node is expanded, and on failure the best closed neighbour
-  // becomes its parent. One check per expansion instead of eight.
-  constexpr int kMaxParentCells = 128;
-  auto valid_move = [&](int cx, int cy, int k) {
-    if (grid->Blocked(cx + kDx[k], cy + kDy[k])) return false;
-    return k < 4 || !(grid->Blocked(cx + kDx[k], cy) || grid->Blocked(cx, cy + kDy[k]));
-  };
-  while (!open.empty()) {
-    const int s = open.top().second;
-    open.pop();
-    if (closed[s]) continue;
-    const int cx = s % w, cy = s / w;
-    const Vec2 ps = pos(s);
-    if (s != s_id && parent[s] != s && !grid->LineOfSight(pos(parent[s]), ps)) {
-      double best = std::numeric_limits<double>::infinity();
-      int best_parent = -1;
-      for (int k = 0; k < 8; ++k) {
-        if (!valid_move(cx, cy, k)) continue;
-        const int nid = (cy + kDy[k]) * w + (cx + kDx[k]);
-        if (!closed[nid]) continue;
-        const double c = g[nid] + dist(pos(nid), ps);
-        if (c < best) {
-          best = c;
-          best_parent = nid;
-        }
-      }
-      g[s] = best;
-      parent[s] = best_parent;  // exists: s was reached from a closed neighbour
-    }
-    if (s == g_id) break;
-    closed[s] = 1;
-    const int par = parent[s];
-    const Vec2 pp = pos(par);
-    for (int k = 0; k < 8; ++k) {
-      if (!valid_move(cx, cy, k)) continue;
-      const int nid = (cy + kDy[k]) * w + (cx + kDx[k]);
-      if (closed[nid]) continue;
-      const Vec2 pn = pos(nid);
-      // Parents farther than kMaxParentCells are not offered: it bounds each
-      // line-of-sight check (and so the whole search) at the price of a bend
-      // point within half a cell of a straight line every ~6 m.
-      const bool near = std::abs(par % w - (cx + kDx[k])) <= kMaxParentCells &&
-                        std::abs(par / w - (cy + kDy[k])) <= kMaxParentCells;
-      const int cand_parent = near ? par : s;
-      const double cand = near ? g[par] + dist(pp, pn) : g[s] + dist(ps, pn);
-      if (cand < g[nid]) {
-        g[nid] = cand;
-        parent[nid] = cand_parent;
-        open.push({cand + dist(pn, goal), nid});
-      }
-    }
-  }
-  if (parent[g_id] < 0) {
-    out.status = PathResult::Status::kUnreachable;
-    out.message = "no collision-free path for a robot of radius " + std::to_string(robot_radius_m) + " m from start " +
-                  PointText(start) + " to goal " + PointText(goal);
-    return out;
-  }
+  if (!FloodReaches(*grid, s_id, g_id)) return Unreachable(robot_radius_m, start, goal);
+  LazyThetaStar search(*grid, start, goal, s_id, g_id);
+  if (!search.Run()) return Unreachable(robot_radius_m, start, goal);
   out.status = PathResult::Status::kFound;
-  out.length_m = g[g_id];
-  for (int id = g_id;; id = parent[id]) {
-    out.waypoints.push_back(pos(id));
-    if (id == s_id) break;
-  }
-  std::reverse(out.waypoints.begin(), out.waypoints.end());
+  out.length_m = search.length_m();
+  out.waypoints = search.Waypoints();
   return out;
 }
 

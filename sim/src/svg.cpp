@@ -40,13 +40,14 @@ void Extend(double x, double y, double* lo_x, double* lo_y, double* hi_x, double
   *hi_y = std::max(*hi_y, y);
 }
 
-}  // namespace
+// The map's frame and size: the scenario's box, or everything drawn when it
+// is unset, with a margin.
+struct Canvas {
+  Frame frame;
+  double w, h;  // the map's size in pixels
+};
 
-std::string RenderSvg(const Scenario& s, const std::vector<TraceRow>& trace, const RobotDef& robot,
-                      const SensorDef& sensor, const SvgOptions& o) {
-  if (!(o.pixels_per_m > 0.0 && o.pixels_per_m <= 1000.0)) throw std::invalid_argument("SvgOptions::pixels_per_m must be in (0, 1000]");
-  if (o.fans < 0 || o.fans > 100) throw std::invalid_argument("SvgOptions::fans must be in [0, 100]");
-  // Extent: the scenario's box, or everything drawn when it is unset.
+Canvas FitCanvas(const Scenario& s, const std::vector<TraceRow>& trace, double pixels_per_m) {
   double lo_x = std::numeric_limits<double>::infinity(), lo_y = lo_x, hi_x = -lo_x, hi_y = -lo_x;
   if (s.max_corner.x_m > s.min_corner.x_m && s.max_corner.y_m > s.min_corner.y_m) {
     Extend(s.min_corner.x_m, s.min_corner.y_m, &lo_x, &lo_y, &hi_x, &hi_y);
@@ -64,13 +65,17 @@ std::string RenderSvg(const Scenario& s, const std::vector<TraceRow>& trace, con
   }
   for (const TraceRow& r : trace) Extend(r.x_m, r.y_m, &lo_x, &lo_y, &hi_x, &hi_y);
   const double margin = 0.5;
-  const Frame f{lo_x - margin, hi_y + margin, o.pixels_per_m};
-  const double w = (hi_x - lo_x + 2 * margin) * o.pixels_per_m, h = (hi_y - lo_y + 2 * margin) * o.pixels_per_m;
+  return {Frame{lo_x - margin, hi_y + margin, pixels_per_m}, (hi_x - lo_x + 2 * margin) * pixels_per_m,
+          (hi_y - lo_y + 2 * margin) * pixels_per_m};
+}
 
+// The document's head, the title and colour key, and the opening of the
+// map's group below them.
+void WriteHeader(const std::string& title, const Canvas& canvas, std::ostringstream& out) {
   // The title and the colour key sit in a band above the map, in a font
   // size that fits the map's width (down to 8 px; below that the canvas
   // widens). 0.6 em is an upper estimate of a sans-serif glyph's width.
-  const std::string title = o.title.empty() ? s.name : o.title;
+  const double w = canvas.w, h = canvas.h;
   std::vector<std::string> lines;
   if (!title.empty()) lines = {title, "trajectory: blue = tracking, red = avoidance"};
   std::size_t longest = 0;
@@ -80,7 +85,6 @@ std::string RenderSvg(const Scenario& s, const std::vector<TraceRow>& trace, con
   const double width = std::max(w, kGlyphEm * font * static_cast<double>(longest) + 2 * kPad);
   const double band = lines.empty() ? 0.0 : static_cast<double>(lines.size()) * (font + 4.0) + 6.0;
 
-  std::ostringstream out;
   out << "<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n"
       << "<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"" << Num(width) << "\" height=\"" << Num(h + band)
       << "\" viewBox=\"0 0 " << Num(width) << " " << Num(h + band) << "\">\n"
@@ -97,9 +101,11 @@ std::string RenderSvg(const Scenario& s, const std::vector<TraceRow>& trace, con
         << "\" font-family=\"sans-serif\" font-size=\"" << Num(font) << "\">" << esc << "</text>\n";
   }
   out << "<g transform=\"translate(0 " << Num(band) << ")\">\n";
-  // Obstacles.
+}
+
+void WriteObstacles(const std::vector<Obstacle>& obstacles, const Frame& f, std::ostringstream& out) {
   out << "<g id=\"obstacles\" fill=\"#555555\" stroke=\"#333333\" stroke-width=\"1\">\n";
-  for (const Obstacle& ob : s.obstacles) {
+  for (const Obstacle& ob : obstacles) {
     Vec2 c{ob.pose.x_m, ob.pose.y_m};
     if (ob.moving()) c = ob.waypoints.front();
     switch (ob.shape) {
@@ -131,29 +137,36 @@ std::string RenderSvg(const Scenario& s, const std::vector<TraceRow>& trace, con
     }
   }
   out << "</g>\n";
-  // Sensor fans: the three sectors of a few rows.
-  if (!trace.empty() && o.fans > 0) {
-    out << "<g id=\"fans\" stroke=\"none\">\n";
-    const double third = sensor.subsector_span_rad / 3.0;
-    for (int k = 0; k < o.fans; ++k) {
-      const std::size_t i = trace.size() * static_cast<std::size_t>(k) / static_cast<std::size_t>(o.fans);
-      const TraceRow& r = trace[i];
-      const double ox = r.x_m + sensor.mount_x_m * std::cos(r.yaw_rad), oy = r.y_m + sensor.mount_x_m * std::sin(r.yaw_rad);
-      const double reading[3] = {r.sector_right_m, r.sector_center_m, r.sector_left_m};
-      for (int sec = 0; sec < 3; ++sec) {
-        const bool valid = !std::isnan(reading[sec]);
-        const double d = valid ? reading[sec] : sensor.max_range_m;
-        const double a0 = r.yaw_rad - 0.5 * sensor.subsector_span_rad + sec * third, a1 = a0 + third;
-        out << "<path d=\"M " << Num(f.X(ox)) << " " << Num(f.Y(oy)) << " L " << Num(f.X(ox + d * std::cos(a0))) << " "
-            << Num(f.Y(oy + d * std::sin(a0))) << " A " << Num(d * f.scale) << " " << Num(d * f.scale)
-            << " 0 0 0 " << Num(f.X(ox + d * std::cos(a1))) << " " << Num(f.Y(oy + d * std::sin(a1)))
-            << " Z\" fill=\"" << (valid ? "#2a9d8f" : "#bbbbbb") << "\" fill-opacity=\"" << (valid ? "0.35" : "0.15")
-            << "\"/>\n";
-      }
+}
+
+// Sensor fans: the three sectors of `fans` rows spread over the trace.
+void WriteFans(const std::vector<TraceRow>& trace, const SensorDef& sensor, int fans, const Frame& f,
+               std::ostringstream& out) {
+  if (trace.empty() || fans <= 0) return;
+  out << "<g id=\"fans\" stroke=\"none\">\n";
+  const double third = sensor.subsector_span_rad / 3.0;
+  for (int k = 0; k < fans; ++k) {
+    const std::size_t i = trace.size() * static_cast<std::size_t>(k) / static_cast<std::size_t>(fans);
+    const TraceRow& r = trace[i];
+    const double ox = r.x_m + sensor.mount_x_m * std::cos(r.yaw_rad), oy = r.y_m + sensor.mount_x_m * std::sin(r.yaw_rad);
+    const double reading[3] = {r.sector_right_m, r.sector_center_m, r.sector_left_m};
+    for (int sec = 0; sec < 3; ++sec) {
+      const bool valid = !std::isnan(reading[sec]);
+      const double d = valid ? reading[sec] : sensor.max_range_m;
+      const double a0 = r.yaw_rad - 0.5 * sensor.subsector_span_rad + sec * third, a1 = a0 + third;
+      out << "<path d=\"M " << Num(f.X(ox)) << " " << Num(f.Y(oy)) << " L " << Num(f.X(ox + d * std::cos(a0))) << " "
+          << Num(f.Y(oy + d * std::sin(a0))) << " A " << Num(d * f.scale) << " " << Num(d * f.scale)
+          << " 0 0 0 " << Num(f.X(ox + d * std::cos(a1))) << " " << Num(f.Y(oy + d * std::sin(a1)))
+          << " Z\" fill=\"" << (valid ? "#2a9d8f" : "#bbbbbb") << "\" fill-opacity=\"" << (valid ? "0.35" : "0.15")
+          << "\"/>\n";
     }
-    out << "</g>\n";
   }
-  // Pipeline overlays: memory, paths, carrots.
+  out << "</g>\n";
+}
+
+// Pipeline overlays: memory, paths, carrots.
+void WritePipelineOverlays(const std::vector<TraceRow>& trace, const SvgOptions& o, const Frame& f,
+                           std::ostringstream& out) {
   const auto polyline = [&](const std::vector<Vec2>& pts, const char* id, const char* style) {
     if (pts.size() < 2) return;
     out << "<polyline id=\"" << id << "\" fill=\"none\" " << style << " points=\"";
@@ -178,20 +191,27 @@ std::string RenderSvg(const Scenario& s, const std::vector<TraceRow>& trace, con
         << "\" r=\"3\"/>\n";
   }
   if (carrot_group) out << "</g>\n";
-  // Trajectory, one segment per control step coloured by x.
-  if (trace.size() >= 2) {
-    out << "<g id=\"trajectory\" stroke-width=\"3\" stroke-linecap=\"round\">\n";
-    for (std::size_t i = 1; i < trace.size(); ++i) {
-      out << "<line x1=\"" << Num(f.X(trace[i - 1].x_m)) << "\" y1=\"" << Num(f.Y(trace[i - 1].y_m)) << "\" x2=\""
-          << Num(f.X(trace[i].x_m)) << "\" y2=\"" << Num(f.Y(trace[i].y_m)) << "\" stroke=\""
-          << FusionColour(trace[i - 1].fusion) << "\"/>\n";
-    }
-    const TraceRow& last = trace.back();
-    out << "<circle cx=\"" << Num(f.X(last.x_m)) << "\" cy=\"" << Num(f.Y(last.y_m)) << "\" r=\""
-        << Num(robot.radius_m * f.scale) << "\" fill=\"none\" stroke=\"black\" stroke-dasharray=\"3 2\"/>\n";
-    out << "</g>\n";
+}
+
+// Trajectory, one segment per control step coloured by fusion, and the
+// robot's outline at the end.
+void WriteTrajectory(const std::vector<TraceRow>& trace, const RobotDef& robot, const Frame& f,
+                     std::ostringstream& out) {
+  if (trace.size() < 2) return;
+  out << "<g id=\"trajectory\" stroke-width=\"3\" stroke-linecap=\"round\">\n";
+  for (std::size_t i = 1; i < trace.size(); ++i) {
+    out << "<line x1=\"" << Num(f.X(trace[i - 1].x_m)) << "\" y1=\"" << Num(f.Y(trace[i - 1].y_m)) << "\" x2=\""
+        << Num(f.X(trace[i].x_m)) << "\" y2=\"" << Num(f.Y(trace[i].y_m)) << "\" stroke=\""
+        << FusionColour(trace[i - 1].fusion) << "\"/>\n";
   }
-  // Start (robot disc + heading) and goal (tolerance circle).
+  const TraceRow& last = trace.back();
+  out << "<circle cx=\"" << Num(f.X(last.x_m)) << "\" cy=\"" << Num(f.Y(last.y_m)) << "\" r=\""
+      << Num(robot.radius_m * f.scale) << "\" fill=\"none\" stroke=\"black\" stroke-dasharray=\"3 2\"/>\n";
+  out << "</g>\n";
+}
+
+// Start (robot disc + heading) and goal (tolerance circle).
+void WriteStartAndGoal(const Scenario& s, const RobotDef& robot, const Frame& f, std::ostringstream& out) {
   out << "<circle id=\"start\" cx=\"" << Num(f.X(s.start.x_m)) << "\" cy=\"" << Num(f.Y(s.start.y_m)) << "\" r=\""
       << Num(robot.radius_m * f.scale) << "\" fill=\"#2a6fdb\" fill-opacity=\"0.4\" stroke=\"#2a6fdb\"/>\n";
   out << "<line x1=\"" << Num(f.X(s.start.x_m)) << "\" y1=\"" << Num(f.Y(s.start.y_m)) << "\" x2=\""
@@ -199,6 +219,23 @@ std::string RenderSvg(const Scenario& s, const std::vector<TraceRow>& trace, con
       << Num(f.Y(s.start.y_m + 2 * robot.radius_m * std::sin(s.start.yaw_rad))) << "\" stroke=\"#2a6fdb\" stroke-width=\"2\"/>\n";
   out << "<circle id=\"goal\" cx=\"" << Num(f.X(s.goal.x_m)) << "\" cy=\"" << Num(f.Y(s.goal.y_m)) << "\" r=\""
       << Num(s.goal_tolerance_m * f.scale) << "\" fill=\"#2ca02c\" fill-opacity=\"0.4\" stroke=\"#2ca02c\"/>\n";
+}
+
+}  // namespace
+
+std::string RenderSvg(const Scenario& s, const std::vector<TraceRow>& trace, const RobotDef& robot,
+                      const SensorDef& sensor, const SvgOptions& o) {
+  if (!(o.pixels_per_m > 0.0 && o.pixels_per_m <= 1000.0)) throw std::invalid_argument("SvgOptions::pixels_per_m must be in (0, 1000]");
+  if (o.fans < 0 || o.fans > 100) throw std::invalid_argument("SvgOptions::fans must be in [0, 100]");
+  const Canvas canvas = FitCanvas(s, trace, o.pixels_per_m);
+  const Frame& f = canvas.frame;
+  std::ostringstream out;
+  WriteHeader(o.title.empty() ? s.name : o.title, canvas, out);
+  WriteObstacles(s.obstacles, f, out);
+  WriteFans(trace, sensor, o.fans, f, out);
+  WritePipelineOverlays(trace, o, f, out);
+  WriteTrajectory(trace, robot, f, out);
+  WriteStartAndGoal(s, robot, f, out);
   out << "</g>\n";
   out << "</svg>\n";
   return out.str();
