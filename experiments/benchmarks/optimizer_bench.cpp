@@ -30,6 +30,7 @@
 #include <ctime>
 #include <iostream>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include <nlohmann/json.hpp>
@@ -149,9 +150,7 @@ Seconds SecondsOf(F&& f) {
   f();
   return {std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count(), ProcessCpuSeconds() - c0};
 }
-}  // namespace
-
-int RunOptimizers(const Args& args) {
+struct OptimizerArgs {
   bool json = false;
   int seeds = 11;
   std::vector<int> dims = {10, 30};
@@ -160,6 +159,10 @@ int RunOptimizers(const Args& args) {
   opt::PsoOptions pso_options;
   opt::CmaesOptions cmaes_options;
   std::vector<std::string> settings;
+};
+
+// False (with the message printed) for a bad command line.
+bool ParseOptimizerArgs(const Args& args, OptimizerArgs* out) {
   for (std::size_t i = 0; i < args.size(); ++i) {
     const std::string& a = args[i];
     auto next = [&]() -> std::string {
@@ -168,152 +171,156 @@ int RunOptimizers(const Args& args) {
     };
     try {
       if (a == "--json") {
-        json = true;
+        out->json = true;
       } else if (a == "--seeds") {
-        seeds = std::stoi(next());
+        out->seeds = std::stoi(next());
       } else if (a == "--dims") {
-        dims = ParseDims(next());
+        out->dims = ParseDims(next());
       } else if (a == "--overhead-evals") {
-        overhead_evals = std::stoull(next());
+        out->overhead_evals = std::stoull(next());
       } else if (a == "--set") {
         const std::string setting = next();
-        const std::string error = ApplySetting(setting, ga_options, pso_options);
+        const std::string error = ApplySetting(setting, out->ga_options, out->pso_options);
         if (!error.empty()) {
           std::cerr << "flctune-bench optimizers: --set " << setting << ": " << error << "\n";
-          return 2;
+          return false;
         }
-        settings.push_back(setting);
+        out->settings.push_back(setting);
       } else {
         std::cerr << "flctune-bench optimizers: unknown argument '" << a
                   << "'; usage: optimizers [--json] [--seeds N] [--dims 10,30] [--overhead-evals N] [--set ga.F=V|pso.F=V]...\n";
-        return 2;
+        return false;
       }
     } catch (const std::exception& e) {
       std::cerr << "flctune-bench optimizers: bad value for " << a << ": " << e.what() << "\n";
-      return 2;
+      return false;
     }
   }
-  for (const auto& error : {opt::Validate(ga_options), opt::Validate(pso_options)}) {
+  for (const auto& error : {opt::Validate(out->ga_options), opt::Validate(out->pso_options)}) {
     if (error) {
       std::cerr << "flctune-bench optimizers: " << *error << "\n";
-      return 2;
+      return false;
     }
   }
-  if (seeds < 1 || dims.empty()) {
+  if (out->seeds < 1 || out->dims.empty()) {
     std::cerr << "flctune-bench optimizers: --seeds must be >= 1 and --dims non-empty\n";
-    return 2;
+    return false;
   }
+  return true;
+}
 
-  nlohmann::json out;
-  out["suite"] = "optimizers";
-  out["seeds"] = seeds;
-  out["settings"] = settings;
-  out["rows"] = nlohmann::json::array();
-  if (!json) {
-    std::printf("Median best f over %d seeds at equal evaluation budgets (1000*n evaluations; lower is better)\n", seeds);
-    if (!settings.empty()) {
-      std::printf("our options overridden:");
-      for (const auto& setting : settings) std::printf(" %s", setting.c_str());
-      std::printf("\n");
-    }
-    std::printf("%-14s %7s %12s %12s %12s %12s %12s %12s  %s\n", "function", "budget", "ours GA", "pagmo sga",
-                "ours PSO", "pagmo pso", "ours CMA-ES", "pagmo cmaes", "verdict");
-  }
-  int ga_wins = 0, ga_losses = 0, pso_wins = 0, pso_losses = 0, cma_wins = 0, cma_losses = 0, rows = 0;
-  const TestFunctionKind kinds[] = {TestFunctionKind::kSphere, TestFunctionKind::kRosenbrock,
-                                    TestFunctionKind::kRastrigin, TestFunctionKind::kAckley,
-                                    TestFunctionKind::kGriewank};
-  for (int n : dims) {
-    for (TestFunctionKind kind : kinds) {
-      const TestFunction f = TestFunction::Make(kind, static_cast<std::size_t>(n));
-      const unsigned pop = 40;
-      const unsigned gen = static_cast<unsigned>(1000 * n / pop - 1);
-      std::vector<double> ga, sga, pso, ppso, cma, ours_cma;
-      std::uint64_t budget = 0;
-      for (int s = 0; s < seeds; ++s) {
-        const unsigned seed = 1000u + static_cast<unsigned>(s);
-        const auto [f_sga, ev_sga] = RunPagmo(f, pagmo::sga(gen, .90, 1., 0.02, 1., 2u, "exponential", "polynomial",
-                                                            "tournament", seed),
-                                              pop, seed);
-        const auto [f_pso, ev_pso] = RunPagmo(f, pagmo::pso(gen, 0.7298, 2.05, 2.05, 0.5, 5u, 2u, 4u, false, seed),
-                                              pop, seed);
-        const unsigned lambda = 4u + static_cast<unsigned>(3.0 * std::log(static_cast<double>(n)));
-        const unsigned cma_gen = static_cast<unsigned>(ev_sga / lambda - 1);
-        const auto [f_cma, ev_cma] = RunPagmo(
-            f, pagmo::cmaes(cma_gen, -1, -1, -1, -1, 0.5, 1e-6, 1e-6, false, true, seed), lambda, seed);
-        (void)ev_cma;
-        budget = ev_sga;
-        opt::StoppingOptions stop;
-        stop.max_generations = 1 << 30;
-        stop.max_evaluations = ev_sga;
-        opt::Problem p1(f, f.name());
-        p1.set_threads(1);
-        opt::GaOptions go = ga_options;
-        go.seed = seed;
-        const opt::Summary a = opt::Run(p1, go, stop);
-        opt::Problem p2(f, f.name());
-        p2.set_threads(1);
-        opt::PsoOptions po = pso_options;
-        po.seed = seed;
-        stop.max_evaluations = ev_pso;
-        const opt::Summary b = opt::Run(p2, po, stop);
-        opt::Problem p3(f, f.name());
-        p3.set_threads(1);
-        opt::CmaesOptions co = cmaes_options;
-        co.seed = seed;
-        stop.max_evaluations = ev_sga;
-        const opt::Summary c = opt::Run(p3, co, stop);
-        ours_cma.push_back(c.best_f);
-        ga.push_back(a.best_f);
-        sga.push_back(f_sga);
-        pso.push_back(b.best_f);
-        ppso.push_back(f_pso);
-        cma.push_back(f_cma);
-      }
-      const double m_ga = Median(ga), m_sga = Median(sga), m_pso = Median(pso), m_ppso = Median(ppso),
-                   m_cma = Median(cma), m_ours_cma = Median(ours_cma);
-      // Verdict per pair: "better" when our median is lower by more than 1e-12
-      // relative, "worse" when higher, "tie" otherwise (both at 0, say).
-      auto verdict = [](double ours, double theirs) {
-        const double tol = 1e-12 * std::max({1.0, std::fabs(ours), std::fabs(theirs)});
-        return ours < theirs - tol ? 1 : ours > theirs + tol ? -1 : 0;
-      };
-      const int vg = verdict(m_ga, m_sga), vp = verdict(m_pso, m_ppso), vc = verdict(m_ours_cma, m_cma);
-      cma_wins += vc > 0;
-      cma_losses += vc < 0;
-      ga_wins += vg > 0;
-      ga_losses += vg < 0;
-      pso_wins += vp > 0;
-      pso_losses += vp < 0;
-      ++rows;
-      auto word = [](int v) { return v > 0 ? "better" : v < 0 ? "WORSE" : "tie"; };
-      if (json) {
-        out["rows"].push_back({{"function", f.name()}, {"budget", budget}, {"ga", m_ga}, {"pagmo_sga", m_sga},
-                               {"pso", m_pso}, {"pagmo_pso", m_ppso}, {"cmaes", m_ours_cma}, {"pagmo_cmaes", m_cma},
-                               {"ga_vs_sga", word(vg)}, {"pso_vs_pso", word(vp)}, {"cmaes_vs_cmaes", word(vc)}});
-      } else {
-        std::printf("%-14s %7llu %12.4g %12.4g %12.4g %12.4g %12.4g %12.4g  GA %s, PSO %s, CMA-ES %s\n",
-                    f.name().c_str(), static_cast<unsigned long long>(budget), m_ga, m_sga, m_pso, m_ppso, m_ours_cma,
-                    m_cma, word(vg), word(vp), word(vc));
-      }
-      std::fflush(stdout);
-    }
-  }
+// The medians over seeds of one test function in one dimension.
+struct QualityRow {
+  std::uint64_t budget = 0;
+  double ga = 0, sga = 0, pso = 0, ppso = 0, cma = 0, ours_cma = 0;
+};
 
-  // Overhead per evaluation with a trivial fitness (one thread).
-  Trivial trivial;
-  const unsigned pop = 40;
-  const unsigned gen = static_cast<unsigned>(overhead_evals / pop - 1);
+// Our method with `options` (seeded with `seed`) on `f`, one thread, within
+// `max_evaluations`: the best value found.
+template <class Options>
+double RunOurs(const TestFunction& f, Options options, unsigned seed, std::uint64_t max_evaluations) {
   opt::StoppingOptions stop;
   stop.max_generations = 1 << 30;
-  stop.max_evaluations = overhead_evals;
+  stop.max_evaluations = max_evaluations;
+  opt::Problem problem(f, f.name());
+  problem.set_threads(1);
+  options.seed = seed;
+  return opt::Run(problem, options, stop).best_f;
+}
+
+QualityRow RunQualityRow(const TestFunction& f, int n, const OptimizerArgs& args) {
+  const unsigned pop = 40;
+  const unsigned gen = static_cast<unsigned>(1000 * n / pop - 1);
+  std::vector<double> ga, sga, pso, ppso, cma, ours_cma;
+  QualityRow row;
+  for (int s = 0; s < args.seeds; ++s) {
+    const unsigned seed = 1000u + static_cast<unsigned>(s);
+    const auto [f_sga, ev_sga] = RunPagmo(f, pagmo::sga(gen, .90, 1., 0.02, 1., 2u, "exponential", "polynomial",
+                                                        "tournament", seed),
+                                          pop, seed);
+    const auto [f_pso, ev_pso] = RunPagmo(f, pagmo::pso(gen, 0.7298, 2.05, 2.05, 0.5, 5u, 2u, 4u, false, seed),
+                                          pop, seed);
+    const unsigned lambda = 4u + static_cast<unsigned>(3.0 * std::log(static_cast<double>(n)));
+    const unsigned cma_gen = static_cast<unsigned>(ev_sga / lambda - 1);
+    const auto [f_cma, ev_cma] = RunPagmo(
+        f, pagmo::cmaes(cma_gen, -1, -1, -1, -1, 0.5, 1e-6, 1e-6, false, true, seed), lambda, seed);
+    (void)ev_cma;
+    row.budget = ev_sga;
+    ga.push_back(RunOurs(f, args.ga_options, seed, ev_sga));
+    pso.push_back(RunOurs(f, args.pso_options, seed, ev_pso));
+    ours_cma.push_back(RunOurs(f, args.cmaes_options, seed, ev_sga));
+    sga.push_back(f_sga);
+    ppso.push_back(f_pso);
+    cma.push_back(f_cma);
+  }
+  row.ga = Median(ga);
+  row.sga = Median(sga);
+  row.pso = Median(pso);
+  row.ppso = Median(ppso);
+  row.cma = Median(cma);
+  row.ours_cma = Median(ours_cma);
+  return row;
+}
+
+// Verdict per pair: "better" when our median is lower by more than 1e-12
+// relative, "worse" when higher, "tie" otherwise (both at 0, say).
+int Verdict(double ours, double theirs) {
+  const double tol = 1e-12 * std::max({1.0, std::fabs(ours), std::fabs(theirs)});
+  return ours < theirs - tol ? 1 : ours > theirs + tol ? -1 : 0;
+}
+
+const char* VerdictWord(int v) { return v > 0 ? "better" : v < 0 ? "WORSE" : "tie"; }
+
+struct Tally {
+  int ga_wins = 0, ga_losses = 0, pso_wins = 0, pso_losses = 0, cma_wins = 0, cma_losses = 0, rows = 0;
+};
+
+// One row of the quality table (printed, or appended to out["rows"]).
+void ReportQualityRow(const TestFunction& f, const QualityRow& r, bool json, Tally* t, nlohmann::json* out) {
+  const int vg = Verdict(r.ga, r.sga), vp = Verdict(r.pso, r.ppso), vc = Verdict(r.ours_cma, r.cma);
+  t->cma_wins += vc > 0;
+  t->cma_losses += vc < 0;
+  t->ga_wins += vg > 0;
+  t->ga_losses += vg < 0;
+  t->pso_wins += vp > 0;
+  t->pso_losses += vp < 0;
+  ++t->rows;
+  if (json) {
+    (*out)["rows"].push_back({{"function", f.name()}, {"budget", r.budget}, {"ga", r.ga}, {"pagmo_sga", r.sga},
+                              {"pso", r.pso}, {"pagmo_pso", r.ppso}, {"cmaes", r.ours_cma}, {"pagmo_cmaes", r.cma},
+                              {"ga_vs_sga", VerdictWord(vg)}, {"pso_vs_pso", VerdictWord(vp)},
+                              {"cmaes_vs_cmaes", VerdictWord(vc)}});
+  } else {
+    std::printf("%-14s %7llu %12.4g %12.4g %12.4g %12.4g %12.4g %12.4g  GA %s, PSO %s, CMA-ES %s\n",
+                f.name().c_str(), static_cast<unsigned long long>(r.budget), r.ga, r.sga, r.pso, r.ppso, r.ours_cma,
+                r.cma, VerdictWord(vg), VerdictWord(vp), VerdictWord(vc));
+  }
+  std::fflush(stdout);
+}
+
+// Microseconds per evaluation: (wall, CPU).
+using PerEval = std::pair<double, double>;
+
+struct Overhead {
+  PerEval ga, pso, sga, ppso;
+  std::size_t dimension = 0;
+};
+
+// Overhead per evaluation with a trivial fitness (one thread).
+Overhead MeasureOverhead(const OptimizerArgs& args) {
+  Trivial trivial;
+  const unsigned pop = 40;
+  const unsigned gen = static_cast<unsigned>(args.overhead_evals / pop - 1);
+  opt::StoppingOptions stop;
+  stop.max_generations = 1 << 30;
+  stop.max_evaluations = args.overhead_evals;
   opt::Problem p(trivial, "trivial");
   p.set_threads(1);
   opt::Summary sa, sb;
-  const Seconds t_ga = SecondsOf([&] { sa = opt::Run(p, ga_options, stop); });
+  const Seconds t_ga = SecondsOf([&] { sa = opt::Run(p, args.ga_options, stop); });
   opt::Problem q(trivial, "trivial");
   q.set_threads(1);
-  const Seconds t_pso = SecondsOf([&] { sb = opt::Run(q, pso_options, stop); });
+  const Seconds t_pso = SecondsOf([&] { sb = opt::Run(q, args.pso_options, stop); });
   std::uint64_t fe_sga = 0, fe_pso = 0;
   const Seconds t_sga = SecondsOf([&] {
     pagmo::population pp{pagmo::problem{trivial}, pop, 7u};
@@ -328,33 +335,74 @@ int RunOptimizers(const Args& args) {
   auto us = [](const Seconds& t, std::uint64_t evals) {
     return std::make_pair(1e6 * t.wall / static_cast<double>(evals), 1e6 * t.cpu / static_cast<double>(evals));
   };
-  const auto u_ga = us(t_ga, sa.evaluations), u_pso = us(t_pso, sb.evaluations), u_sga = us(t_sga, fe_sga),
-             u_ppso = us(t_ppso, fe_pso);
-  if (json) {
-    out["summary"] = {{"ga_better", ga_wins}, {"ga_worse", ga_losses}, {"pso_better", pso_wins},
-                      {"pso_worse", pso_losses}, {"cmaes_better", cma_wins}, {"cmaes_worse", cma_losses},
-                      {"cmaes_not_worse", rows - cma_losses}, {"rows", rows}};
-    out["overhead_us_per_eval"] = {{"ga_cpu", u_ga.second},     {"ga_wall", u_ga.first},
-                                   {"pagmo_sga_cpu", u_sga.second}, {"pagmo_sga_wall", u_sga.first},
-                                   {"pso_cpu", u_pso.second},   {"pso_wall", u_pso.first},
-                                   {"pagmo_pso_cpu", u_ppso.second}, {"pagmo_pso_wall", u_ppso.first},
-                                   {"evaluations", overhead_evals}, {"dimension", trivial.n}};
-    std::cout << out.dump(2) << "\n";
-  } else {
-    std::printf("\nGA vs pagmo::sga: better on %d of %d, worse on %d; PSO vs pagmo::pso: better on %d of %d, worse on %d\n",
-                ga_wins, rows, ga_losses, pso_wins, rows, pso_losses);
-    std::printf("CMA-ES vs pagmo::cmaes: better on %d of %d, worse on %d (target: no worse on >= 8 of 10: %s)\n",
-                cma_wins, rows, cma_losses, rows - cma_losses >= 8 * rows / 10 ? "met" : "MISSED");
-    std::printf("\nOptimizer overhead per evaluation (trivial fitness, n = %zu, 1 thread, %llu evaluations),\n"
-                "CPU time (wall time in brackets; wall includes waiting for other jobs on a shared machine):\n",
-                trivial.n, static_cast<unsigned long long>(overhead_evals));
-    std::printf("  ours GA   %.3f us [%.3f]   pagmo sga %.3f us [%.3f]   CPU ratio ours/pagmo %.2f\n", u_ga.second,
-                u_ga.first, u_sga.second, u_sga.first, u_ga.second / u_sga.second);
-    std::printf("  ours PSO  %.3f us [%.3f]   pagmo pso %.3f us [%.3f]   CPU ratio ours/pagmo %.2f\n", u_pso.second,
-                u_pso.first, u_ppso.second, u_ppso.first, u_pso.second / u_ppso.second);
-    std::printf("  target <= 1 us (CPU): GA %s, PSO %s\n", u_ga.second <= 1.0 ? "met" : "MISSED",
-                u_pso.second <= 1.0 ? "met" : "MISSED");
+  return {us(t_ga, sa.evaluations), us(t_pso, sb.evaluations), us(t_sga, fe_sga), us(t_ppso, fe_pso), trivial.n};
+}
+
+// `out` holds the rows already.
+void PrintSummaryJson(const Tally& t, const Overhead& o, std::uint64_t overhead_evals, nlohmann::json out) {
+  out["summary"] = {{"ga_better", t.ga_wins}, {"ga_worse", t.ga_losses}, {"pso_better", t.pso_wins},
+                    {"pso_worse", t.pso_losses}, {"cmaes_better", t.cma_wins}, {"cmaes_worse", t.cma_losses},
+                    {"cmaes_not_worse", t.rows - t.cma_losses}, {"rows", t.rows}};
+  out["overhead_us_per_eval"] = {{"ga_cpu", o.ga.second},     {"ga_wall", o.ga.first},
+                                 {"pagmo_sga_cpu", o.sga.second}, {"pagmo_sga_wall", o.sga.first},
+                                 {"pso_cpu", o.pso.second},   {"pso_wall", o.pso.first},
+                                 {"pagmo_pso_cpu", o.ppso.second}, {"pagmo_pso_wall", o.ppso.first},
+                                 {"evaluations", overhead_evals}, {"dimension", o.dimension}};
+  std::cout << out.dump(2) << "\n";
+}
+
+void PrintSummaryText(const Tally& t, const Overhead& o, std::uint64_t overhead_evals) {
+  std::printf("\nGA vs pagmo::sga: better on %d of %d, worse on %d; PSO vs pagmo::pso: better on %d of %d, worse on %d\n",
+              t.ga_wins, t.rows, t.ga_losses, t.pso_wins, t.rows, t.pso_losses);
+  std::printf("CMA-ES vs pagmo::cmaes: better on %d of %d, worse on %d (target: no worse on >= 8 of 10: %s)\n",
+              t.cma_wins, t.rows, t.cma_losses, t.rows - t.cma_losses >= 8 * t.rows / 10 ? "met" : "MISSED");
+  std::printf("\nOptimizer overhead per evaluation (trivial fitness, n = %zu, 1 thread, %llu evaluations),\n"
+              "CPU time (wall time in brackets; wall includes waiting for other jobs on a shared machine):\n",
+              o.dimension, static_cast<unsigned long long>(overhead_evals));
+  std::printf("  ours GA   %.3f us [%.3f]   pagmo sga %.3f us [%.3f]   CPU ratio ours/pagmo %.2f\n", o.ga.second,
+              o.ga.first, o.sga.second, o.sga.first, o.ga.second / o.sga.second);
+  std::printf("  ours PSO  %.3f us [%.3f]   pagmo pso %.3f us [%.3f]   CPU ratio ours/pagmo %.2f\n", o.pso.second,
+              o.pso.first, o.ppso.second, o.ppso.first, o.pso.second / o.ppso.second);
+  std::printf("  target <= 1 us (CPU): GA %s, PSO %s\n", o.ga.second <= 1.0 ? "met" : "MISSED",
+              o.pso.second <= 1.0 ? "met" : "MISSED");
+}
+
+}  // namespace
+
+int RunOptimizers(const Args& argv) {
+  OptimizerArgs args;
+  if (!ParseOptimizerArgs(argv, &args)) return 2;
+
+  nlohmann::json out;
+  out["suite"] = "optimizers";
+  out["seeds"] = args.seeds;
+  out["settings"] = args.settings;
+  out["rows"] = nlohmann::json::array();
+  if (!args.json) {
+    std::printf("Median best f over %d seeds at equal evaluation budgets (1000*n evaluations; lower is better)\n",
+                args.seeds);
+    if (!args.settings.empty()) {
+      std::printf("our options overridden:");
+      for (const auto& setting : args.settings) std::printf(" %s", setting.c_str());
+      std::printf("\n");
+    }
+    std::printf("%-14s %7s %12s %12s %12s %12s %12s %12s  %s\n", "function", "budget", "ours GA", "pagmo sga",
+                "ours PSO", "pagmo pso", "ours CMA-ES", "pagmo cmaes", "verdict");
   }
+  Tally tally;
+  const TestFunctionKind kinds[] = {TestFunctionKind::kSphere, TestFunctionKind::kRosenbrock,
+                                    TestFunctionKind::kRastrigin, TestFunctionKind::kAckley,
+                                    TestFunctionKind::kGriewank};
+  for (int n : args.dims) {
+    for (TestFunctionKind kind : kinds) {
+      const TestFunction f = TestFunction::Make(kind, static_cast<std::size_t>(n));
+      ReportQualityRow(f, RunQualityRow(f, n, args), args.json, &tally, &out);
+    }
+  }
+
+  const Overhead overhead = MeasureOverhead(args);
+  if (args.json) PrintSummaryJson(tally, overhead, args.overhead_evals, std::move(out));
+  else PrintSummaryText(tally, overhead, args.overhead_evals);
   return 0;
 }
 

@@ -186,253 +186,326 @@ double ControlSpeedup() {
   return sink > 0.0 ? w[0] / w[1] : 0.0;
 }
 
-}  // namespace
-
-int RunRollout(const Args& args) {
+struct RolloutArgs {
   bool json = false;
   int repeats = 5, scene_count = 32;  // 128 episodes per scaling batch: a campaign generation runs hundreds
   std::string controller_path = "configs/controllers/paper_handmade.fll";
   std::string map_dir;
+};
+
+// False (with the message printed) for an unknown argument.
+bool ParseRolloutArgs(const Args& args, RolloutArgs* out) {
   for (std::size_t i = 0; i < args.size(); ++i) {
-    if (args[i] == "--json") json = true;
-    else if (args[i] == "--repeats" && i + 1 < args.size()) repeats = std::max(1, std::stoi(args[++i]));
-    else if (args[i] == "--scenarios" && i + 1 < args.size()) scene_count = std::max(2, std::stoi(args[++i]));
-    else if (args[i] == "--controller" && i + 1 < args.size()) controller_path = args[++i];
-    else if (args[i] == "--map-dir" && i + 1 < args.size()) map_dir = args[++i];
+    if (args[i] == "--json") out->json = true;
+    else if (args[i] == "--repeats" && i + 1 < args.size()) out->repeats = std::max(1, std::stoi(args[++i]));
+    else if (args[i] == "--scenarios" && i + 1 < args.size()) out->scene_count = std::max(2, std::stoi(args[++i]));
+    else if (args[i] == "--controller" && i + 1 < args.size()) out->controller_path = args[++i];
+    else if (args[i] == "--map-dir" && i + 1 < args.size()) out->map_dir = args[++i];
     else {
       std::cerr << "flctune-bench rollout: unknown argument '" << args[i]
                 << "' (--json, --repeats N, --scenarios N, --controller FLL, --map-dir DIR)\n";
-      return 2;
+      return false;
     }
   }
-  const std::string path = FindController(controller_path);
-  const std::string text = ReadText(path);
-  if (text.empty()) {
-    std::cerr << "flctune-bench rollout: cannot read " << controller_path << " (run from the repository root)\n";
-    return 2;
-  }
+  return true;
+}
 
-  // room-50 scenes.
-  sim::RoomOptions room;
-  room.obstacle_count = 50;
-  std::vector<sim::Scenario> scenes;
-  for (int i = 0; i < scene_count; ++i) scenes.push_back(sim::GenerateRoom(room, 50, static_cast<std::uint64_t>(i)));
-
-  // The large map: written, then loaded as a shared map would be.
+// The large map: written into `map_dir` (a temporary folder, removed again,
+// when empty), then loaded as a shared map would be. False (with the
+// message printed) when the temporary folder cannot be made.
+bool LoadLargeMap(std::string map_dir, std::vector<sim::Scenario>* scenes, double* load_s) {
   const bool temporary_map = map_dir.empty();
   if (temporary_map) {
     std::string templ = (std::filesystem::temp_directory_path() / "flctune-bench-office-XXXXXX").string();
     if (::mkdtemp(templ.data()) == nullptr) {
       std::cerr << "flctune-bench rollout: cannot create a temporary folder\n";
-      return 2;
+      return false;
     }
     map_dir = templ;
   }
   std::filesystem::create_directories(map_dir);
   const OfficeMap office = WriteOfficeMap(map_dir);
   const auto load0 = Clock::now();
-  const std::vector<sim::Scenario> map_scenes = sim::LoadScenarioSet(office.set_path);
-  const double map_load_s = std::chrono::duration<double>(Clock::now() - load0).count();
+  *scenes = sim::LoadScenarioSet(office.set_path);
+  *load_s = std::chrono::duration<double>(Clock::now() - load0).count();
   if (temporary_map) std::filesystem::remove_all(map_dir);
-  const sim::StaticScene& map_static = *map_scenes.front().static_scene;
+  return true;
+}
 
-  const sim::RobotDef robot;
-  const sim::SensorDef sensor;
-  auto nav = std::make_shared<const core::NavigationController>(core::ReadFll(text, path),
-                                                                control::NavigationOptionsFor(robot, sensor));
-  const sim::ControllerFactory factory = control::MakeFuzzyControllerFactory(nav);
-  { sim::World warmup(scenes[0]); }  // Box2D's one-time initialisation outside the timings
-
-  // Memory of one World on the map: lazy static fixtures vs all up front.
+// Memory of one World on the map: lazy static fixtures vs all up front.
+struct WorldMemory {
   double lazy_kib = 0.0, eager_kib = 0.0;
   std::size_t lazy_fixtures = 0, eager_fixtures = 0;
+};
+
+WorldMemory MeasureWorldMemory(const std::vector<sim::Scenario>& map_scenes) {
+  WorldMemory m;
   for (const sim::Scenario& s : map_scenes) {
     std::size_t f = 0;
-    lazy_kib = std::max(lazy_kib, WorldHeapBytes(s, 1.0, &f) / 1024.0);
-    lazy_fixtures = std::max(lazy_fixtures, f);
+    m.lazy_kib = std::max(m.lazy_kib, WorldHeapBytes(s, 1.0, &f) / 1024.0);
+    m.lazy_fixtures = std::max(m.lazy_fixtures, f);
   }
-  eager_kib = WorldHeapBytes(map_scenes.front(), 0.0, &eager_fixtures) / 1024.0;
+  m.eager_kib = WorldHeapBytes(map_scenes.front(), 0.0, &m.eager_fixtures) / 1024.0;
+  return m;
+}
 
-  // The navigation pipelines of the shipped controllers (issue 10): memory,
-  // map and online guidance around the same rules. Map mode's prior maps are
-  // built once per scene and shared (as LoadScenarioSet arranges): built in
-  // a warm-up pass, outside the timings, as a campaign amortises them over
-  // every genome.
-  sim::AttachPriorMapCaches(scenes);
-  const char* const kPipelines[] = {"memory", "map", "online", "dwa"};
-  const char* const kPipelineFiles[] = {"handmade_memory.toml", "handmade_map.toml", "handmade_online.toml", "dwa.toml"};
-  std::vector<sim::ControllerFactory> pipeline_factories;
+// The navigation pipelines of the shipped controllers (issue 10): memory,
+// map and online guidance around the same rules, and the DWA baseline.
+const char* const kPipelines[] = {"memory", "map", "online", "dwa"};
+const char* const kPipelineFiles[] = {"handmade_memory.toml", "handmade_map.toml", "handmade_online.toml", "dwa.toml"};
+
+// False (with the message printed) when a controller file cannot be loaded.
+bool LoadPipelines(std::vector<sim::ControllerFactory>* factories) {
   for (const char* name : kPipelineFiles) {
     const std::string file = FindController(std::string("configs/controllers/") + name);
     try {
       sim::RobotConfig rc;
-      pipeline_factories.push_back(apps::MakeControllerFactory(apps::LoadControllerFile(file), rc));
+      factories->push_back(apps::MakeControllerFactory(apps::LoadControllerFile(file), rc));
     } catch (const std::exception& e) {
       std::cerr << "flctune-bench rollout: " << e.what() << " (run from the repository root)\n";
-      return 2;
+      return false;
     }
   }
-  for (const sim::Scenario& s : scenes) {
-    std::unique_ptr<sim::Controller> c = pipeline_factories[1]();
-    sim::RunEpisode(s, robot, sensor, *c, sim::EpisodeOptions{});
+  return true;
+}
+
+struct Outcomes {
+  std::size_t success = 0, collision = 0, timeout = 0;
+};
+
+// What the repeats measure; each vector has one entry per repeat.
+struct RolloutFigures {
+  std::vector<double> bare, full, speedup, bare_wall, full_wall, cpu_ratio, control, map_rtf, map_ratio;
+  std::vector<std::vector<double>> pipeline_rtf = std::vector<std::vector<double>>(4);
+  double checksum = 0.0;
+  Outcomes room, map;  // of the paper controller, first repeat
+  double map_sim_s = 0.0;
+};
+
+struct RolloutSetup {
+  std::vector<sim::Scenario> scenes, map_scenes;
+  sim::RobotDef robot;
+  sim::SensorDef sensor;
+  sim::ControllerFactory factory;
+  std::vector<sim::ControllerFactory> pipeline_factories;
+};
+
+// Full episodes on `set`, one core; outcomes counted when `outcomes` is given.
+double RunFull(const RolloutSetup& setup, const std::vector<sim::Scenario>& set, Outcomes* outcomes) {
+  double simulated = 0.0;
+  for (std::size_t i = 0; i < set.size(); ++i) {
+    std::unique_ptr<sim::Controller> c = setup.factory();
+    sim::EpisodeOptions eo;
+    eo.noise_key = i;
+    const sim::EpisodeResult r = sim::RunEpisode(set[i], setup.robot, setup.sensor, *c, eo);
+    simulated += r.time_s;
+    if (outcomes) {
+      outcomes->success += r.outcome == sim::Outcome::kSuccess;
+      outcomes->collision += r.outcome == sim::Outcome::kCollision;
+      outcomes->timeout += r.outcome == sim::Outcome::kTimeout;
+    }
   }
-  std::vector<std::vector<double>> pipeline_rtf(4);
+  return simulated;
+}
+
+// One repeat of every measurement. False (with the message printed) when the
+// 1- and 2-thread batches differ.
+bool RunRepeat(const RolloutSetup& setup, int rep, RolloutFigures* fig) {
+  const std::vector<sim::Scenario>& scenes = setup.scenes;
+  // (a) bare loop
+  auto t0 = Clock::now();
+  double c0 = ThreadCpuSeconds();
+  double sim_s = 0.0;
+  for (const sim::Scenario& s : scenes) sim_s += BareLoop(s, 30.0, 1, &fig->checksum);
+  double wall = std::chrono::duration<double>(Clock::now() - t0).count();
+  fig->bare.push_back(sim_s / (ThreadCpuSeconds() - c0));
+  fig->bare_wall.push_back(sim_s / wall);
+
+  // (b) full episodes, one core
+  t0 = Clock::now();
+  c0 = ThreadCpuSeconds();
+  sim_s = RunFull(setup, scenes, rep == 0 ? &fig->room : nullptr);
+  wall = std::chrono::duration<double>(Clock::now() - t0).count();
+  fig->full.push_back(sim_s / (ThreadCpuSeconds() - c0));
+  fig->full_wall.push_back(sim_s / wall);
+
+  // (c2) full episodes on the large map, one core, right after (b)
+  c0 = ThreadCpuSeconds();
+  sim_s = RunFull(setup, setup.map_scenes, rep == 0 ? &fig->map : nullptr);
+  fig->map_sim_s = sim_s;
+  fig->map_rtf.push_back(sim_s / (ThreadCpuSeconds() - c0));
+  fig->map_ratio.push_back(fig->map_rtf.back() / fig->full.back());
+
+  // (c) the pipelines, whole episodes, one core
+  for (std::size_t p = 0; p < setup.pipeline_factories.size(); ++p) {
+    c0 = ThreadCpuSeconds();
+    sim_s = 0.0;
+    for (std::size_t i = 0; i < scenes.size(); ++i) {
+      std::unique_ptr<sim::Controller> c = setup.pipeline_factories[p]();
+      sim::EpisodeOptions eo;
+      eo.noise_key = i;
+      sim_s += sim::RunEpisode(scenes[i], setup.robot, setup.sensor, *c, eo).time_s;
+    }
+    fig->pipeline_rtf[p].push_back(sim_s / (ThreadCpuSeconds() - c0));
+  }
+
+  // 2-thread scaling of a batch (the scenes, 4 times: enough work to balance)
+  const std::vector<sim::ControllerFactory> controllers(4, setup.factory);
+  sim::BatchOptions b;
+  b.threads = 1;
+  t0 = Clock::now();
+  double p0 = ProcessCpuSeconds();
+  const auto r1 = sim::RunBatch(controllers, scenes, setup.robot, setup.sensor, b);
+  const double w1 = std::chrono::duration<double>(Clock::now() - t0).count();
+  const double cpu1 = ProcessCpuSeconds() - p0;
+  b.threads = 2;
+  t0 = Clock::now();
+  p0 = ProcessCpuSeconds();
+  const auto r2 = sim::RunBatch(controllers, scenes, setup.robot, setup.sensor, b);
+  const double w2 = std::chrono::duration<double>(Clock::now() - t0).count();
+  fig->cpu_ratio.push_back((ProcessCpuSeconds() - p0) / cpu1);
+  for (std::size_t i = 0; i < r1.size(); ++i) {
+    if (r1[i].time_s != r2[i].time_s || r1[i].path_length_m != r2[i].path_length_m) {
+      std::cerr << "flctune-bench rollout: 1- and 2-thread results differ at episode " << i << "\n";
+      return false;
+    }
+  }
+  fig->speedup.push_back(w1 / w2);
+  fig->control.push_back(ControlSpeedup());
+  return true;
+}
+
+// What the printers need beside the figures.
+struct RolloutReport {
+  const RolloutArgs& args;
+  const RolloutSetup& setup;
+  const RolloutFigures& fig;
+  const WorldMemory& memory;
+  double map_load_s, load;
+};
+
+void PrintRolloutJson(const RolloutReport& r) {
+  const RolloutFigures& fig = r.fig;
+  const sim::StaticScene& map_static = *r.setup.map_scenes.front().static_scene;
+  const double rtf_bare = Median(fig.bare), rtf_full = Median(fig.full);
+  nlohmann::json j;
+  j["suite"] = "rollout";
+  j["scene"] = "room-50";
+  j["scenes"] = r.args.scene_count;
+  j["repeats"] = r.args.repeats;
+  j["rtf_bare"] = rtf_bare;
+  j["rtf_full"] = rtf_full;
+  j["full_over_bare"] = rtf_full / rtf_bare;
+  j["speedup_2_threads"] = Median(fig.speedup);
+  j["rtf_bare_wall"] = Median(fig.bare_wall);
+  j["rtf_full_wall"] = Median(fig.full_wall);
+  j["load_average_1min"] = r.load;
+  j["cpu_2_threads_over_1"] = Median(fig.cpu_ratio);
+  j["control_speedup_2_threads"] = Median(fig.control);
+  j["episodes_success"] = fig.room.success;
+  j["episodes_collision"] = fig.room.collision;
+  j["episodes_timeout"] = fig.room.timeout;
+  j["map"] = "office-50x50 (generated, office_map.hpp)";
+  j["map_boxes"] = map_static.obstacles().size();
+  j["map_tasks"] = r.setup.map_scenes.size();
+  j["map_grid_cell_m"] = map_static.cell_m();
+  j["map_static_scene_mib"] = static_cast<double>(map_static.memory_bytes()) / (1024.0 * 1024.0);
+  j["map_load_s"] = r.map_load_s;
+  j["map_sim_s"] = fig.map_sim_s;
+  j["map_world_kib"] = r.memory.lazy_kib;
+  j["map_world_fixtures"] = r.memory.lazy_fixtures;
+  j["map_world_kib_all_fixtures"] = r.memory.eager_kib;
+  j["rtf_map_large"] = Median(fig.map_rtf);
+  j["map_over_room"] = Median(fig.map_ratio);
+  j["map_episodes_success"] = fig.map.success;
+  j["map_episodes_collision"] = fig.map.collision;
+  j["map_episodes_timeout"] = fig.map.timeout;
+  j["rtf_memory"] = Median(fig.pipeline_rtf[0]);
+  j["rtf_map"] = Median(fig.pipeline_rtf[1]);
+  j["rtf_online"] = Median(fig.pipeline_rtf[2]);
+  j["rtf_dwa"] = Median(fig.pipeline_rtf[3]);
+  std::cout << j.dump(2) << "\n";
+}
+
+void PrintRolloutText(const RolloutReport& r) {
+  const RolloutFigures& fig = r.fig;
+  const sim::StaticScene& map_static = *r.setup.map_scenes.front().static_scene;
+  const double rtf_bare = Median(fig.bare), rtf_full = Median(fig.full);
+  std::printf("rollout on room-50 (%d scenes, median of %d repeats)\n", r.args.scene_count, r.args.repeats);
+  std::printf("  rtf_bare           %10.0f   (CPU time of this thread)\n", rtf_bare);
+  std::printf("  rtf_full           %10.0f   (target >= 7000)\n", rtf_full);
+  std::printf("  full_over_bare     %10.3f   (target >= 0.9)\n", rtf_full / rtf_bare);
+  for (std::size_t p = 0; p < 4; ++p) {
+    std::printf("  rtf_%-14s %10.0f   (%s%s)\n", kPipelines[p], Median(fig.pipeline_rtf[p]), kPipelineFiles[p],
+                p < 3 ? "; target >= 5000" : "");
+  }
+  std::printf("  speedup_2_threads  %10.3f   (target >= 1.85; wall time, load average %.1f)\n", Median(fig.speedup),
+              r.load);
+  std::printf("  control speedup    %10.3f   (trivial parallel loop: what the machine gives now)\n", Median(fig.control));
+  std::printf("  CPU 2 thr / 1 thr  %10.3f   (1 = no parallel overhead)\n", Median(fig.cpu_ratio));
+  std::printf("  wall-time RTFs     %10.0f bare, %.0f full\n", Median(fig.bare_wall), Median(fig.full_wall));
+  std::printf("  paper controller outcomes (rep 1): %zu success, %zu collision, %zu timeout\n", fig.room.success,
+              fig.room.collision, fig.room.timeout);
+  std::printf("large map: office 50 x 50 m, %zu boxes, %zu tasks, grid cell %.2f m, static scene %.2f MiB, "
+              "loaded in %.2f s\n",
+              map_static.obstacles().size(), r.setup.map_scenes.size(), map_static.cell_m(),
+              static_cast<double>(map_static.memory_bytes()) / (1024.0 * 1024.0), r.map_load_s);
+  std::printf("  World heap per thread: %.0f KiB (at most %zu static fixtures, lazy); %.0f KiB with all %zu up front\n",
+              r.memory.lazy_kib, r.memory.lazy_fixtures, r.memory.eager_kib, r.memory.eager_fixtures);
+  std::printf("  rtf_map_large      %10.0f   (CPU time of this thread; %.0f s simulated per repeat)\n",
+              Median(fig.map_rtf), fig.map_sim_s);
+  std::printf("  map_over_room      %10.3f   (target >= 0.8)\n", Median(fig.map_ratio));
+  std::printf("  outcomes (rep 1): %zu success, %zu collision, %zu timeout\n", fig.map.success, fig.map.collision,
+              fig.map.timeout);
+}
+
+}  // namespace
+
+int RunRollout(const Args& argv) {
+  RolloutArgs args;
+  if (!ParseRolloutArgs(argv, &args)) return 2;
+  const std::string path = FindController(args.controller_path);
+  const std::string text = ReadText(path);
+  if (text.empty()) {
+    std::cerr << "flctune-bench rollout: cannot read " << args.controller_path << " (run from the repository root)\n";
+    return 2;
+  }
+
+  RolloutSetup setup;
+  // room-50 scenes.
+  sim::RoomOptions room;
+  room.obstacle_count = 50;
+  for (int i = 0; i < args.scene_count; ++i) {
+    setup.scenes.push_back(sim::GenerateRoom(room, 50, static_cast<std::uint64_t>(i)));
+  }
+  double map_load_s = 0.0;
+  if (!LoadLargeMap(args.map_dir, &setup.map_scenes, &map_load_s)) return 2;
+
+  auto nav = std::make_shared<const core::NavigationController>(core::ReadFll(text, path),
+                                                                control::NavigationOptionsFor(setup.robot, setup.sensor));
+  setup.factory = control::MakeFuzzyControllerFactory(nav);
+  { sim::World warmup(setup.scenes[0]); }  // Box2D's one-time initialisation outside the timings
+  const WorldMemory memory = MeasureWorldMemory(setup.map_scenes);
+
+  // Map mode's prior maps are built once per scene and shared (as
+  // LoadScenarioSet arranges): built in a warm-up pass, outside the
+  // timings, as a campaign amortises them over every genome.
+  sim::AttachPriorMapCaches(setup.scenes);
+  if (!LoadPipelines(&setup.pipeline_factories)) return 2;
+  for (const sim::Scenario& s : setup.scenes) {
+    std::unique_ptr<sim::Controller> c = setup.pipeline_factories[1]();
+    sim::RunEpisode(s, setup.robot, setup.sensor, *c, sim::EpisodeOptions{});
+  }
 
   const double load = LoadAverage();
-  std::vector<double> bare, full, speedup, bare_wall, full_wall, cpu_ratio, control, map_rtf, map_ratio;
-  double checksum = 0.0;
-  std::size_t successes = 0, collisions = 0, timeouts = 0;
-  std::size_t map_success = 0, map_collision = 0, map_timeout = 0;
-  double map_sim_s = 0.0;
-  for (int rep = 0; rep < repeats; ++rep) {
-    // (a) bare loop
-    auto t0 = Clock::now();
-    double c0 = ThreadCpuSeconds();
-    double sim_s = 0.0;
-    for (const sim::Scenario& s : scenes) sim_s += BareLoop(s, 30.0, 1, &checksum);
-    double wall = std::chrono::duration<double>(Clock::now() - t0).count();
-    bare.push_back(sim_s / (ThreadCpuSeconds() - c0));
-    bare_wall.push_back(sim_s / wall);
-
-    // Full episodes on `set`, one core; outcomes counted in the first repeat.
-    const auto run_full = [&](const std::vector<sim::Scenario>& set, std::size_t* success, std::size_t* collision,
-                              std::size_t* timeout) {
-      double simulated = 0.0;
-      for (std::size_t i = 0; i < set.size(); ++i) {
-        std::unique_ptr<sim::Controller> c = factory();
-        sim::EpisodeOptions eo;
-        eo.noise_key = i;
-        const sim::EpisodeResult r = sim::RunEpisode(set[i], robot, sensor, *c, eo);
-        simulated += r.time_s;
-        if (rep == 0) {
-          *success += r.outcome == sim::Outcome::kSuccess;
-          *collision += r.outcome == sim::Outcome::kCollision;
-          *timeout += r.outcome == sim::Outcome::kTimeout;
-        }
-      }
-      return simulated;
-    };
-
-    // (b) full episodes, one core
-    t0 = Clock::now();
-    c0 = ThreadCpuSeconds();
-    sim_s = run_full(scenes, &successes, &collisions, &timeouts);
-    wall = std::chrono::duration<double>(Clock::now() - t0).count();
-    full.push_back(sim_s / (ThreadCpuSeconds() - c0));
-    full_wall.push_back(sim_s / wall);
-
-    // (c2) full episodes on the large map, one core, right after (b)
-    c0 = ThreadCpuSeconds();
-    sim_s = run_full(map_scenes, &map_success, &map_collision, &map_timeout);
-    map_sim_s = sim_s;
-    map_rtf.push_back(sim_s / (ThreadCpuSeconds() - c0));
-    map_ratio.push_back(map_rtf.back() / full.back());
-
-    // (c) the pipelines, whole episodes, one core
-    for (std::size_t p = 0; p < pipeline_factories.size(); ++p) {
-      c0 = ThreadCpuSeconds();
-      sim_s = 0.0;
-      for (std::size_t i = 0; i < scenes.size(); ++i) {
-        std::unique_ptr<sim::Controller> c = pipeline_factories[p]();
-        sim::EpisodeOptions eo;
-        eo.noise_key = i;
-        sim_s += sim::RunEpisode(scenes[i], robot, sensor, *c, eo).time_s;
-      }
-      pipeline_rtf[p].push_back(sim_s / (ThreadCpuSeconds() - c0));
-    }
-
-    // 2-thread scaling of a batch (the scenes, 4 times: enough work to balance)
-    const std::vector<sim::ControllerFactory> controllers(4, factory);
-    sim::BatchOptions b;
-    b.threads = 1;
-    t0 = Clock::now();
-    double p0 = ProcessCpuSeconds();
-    const auto r1 = sim::RunBatch(controllers, scenes, robot, sensor, b);
-    const double w1 = std::chrono::duration<double>(Clock::now() - t0).count();
-    const double cpu1 = ProcessCpuSeconds() - p0;
-    b.threads = 2;
-    t0 = Clock::now();
-    p0 = ProcessCpuSeconds();
-    const auto r2 = sim::RunBatch(controllers, scenes, robot, sensor, b);
-    const double w2 = std::chrono::duration<double>(Clock::now() - t0).count();
-    cpu_ratio.push_back((ProcessCpuSeconds() - p0) / cpu1);
-    for (std::size_t i = 0; i < r1.size(); ++i) {
-      if (r1[i].time_s != r2[i].time_s || r1[i].path_length_m != r2[i].path_length_m) {
-        std::cerr << "flctune-bench rollout: 1- and 2-thread results differ at episode " << i << "\n";
-        return 1;
-      }
-    }
-    speedup.push_back(w1 / w2);
-    control.push_back(ControlSpeedup());
+  RolloutFigures fig;
+  for (int rep = 0; rep < args.repeats; ++rep) {
+    if (!RunRepeat(setup, rep, &fig)) return 1;
   }
-
-  const double rtf_bare = Median(bare), rtf_full = Median(full), sp = Median(speedup);
-  if (json) {
-    nlohmann::json j;
-    j["suite"] = "rollout";
-    j["scene"] = "room-50";
-    j["scenes"] = scene_count;
-    j["repeats"] = repeats;
-    j["rtf_bare"] = rtf_bare;
-    j["rtf_full"] = rtf_full;
-    j["full_over_bare"] = rtf_full / rtf_bare;
-    j["speedup_2_threads"] = sp;
-    j["rtf_bare_wall"] = Median(bare_wall);
-    j["rtf_full_wall"] = Median(full_wall);
-    j["load_average_1min"] = load;
-    j["cpu_2_threads_over_1"] = Median(cpu_ratio);
-    j["control_speedup_2_threads"] = Median(control);
-    j["episodes_success"] = successes;
-    j["episodes_collision"] = collisions;
-    j["episodes_timeout"] = timeouts;
-    j["map"] = "office-50x50 (generated, office_map.hpp)";
-    j["map_boxes"] = map_static.obstacles().size();
-    j["map_tasks"] = map_scenes.size();
-    j["map_grid_cell_m"] = map_static.cell_m();
-    j["map_static_scene_mib"] = static_cast<double>(map_static.memory_bytes()) / (1024.0 * 1024.0);
-    j["map_load_s"] = map_load_s;
-    j["map_sim_s"] = map_sim_s;
-    j["map_world_kib"] = lazy_kib;
-    j["map_world_fixtures"] = lazy_fixtures;
-    j["map_world_kib_all_fixtures"] = eager_kib;
-    j["rtf_map_large"] = Median(map_rtf);
-    j["map_over_room"] = Median(map_ratio);
-    j["map_episodes_success"] = map_success;
-    j["map_episodes_collision"] = map_collision;
-    j["map_episodes_timeout"] = map_timeout;
-    j["rtf_memory"] = Median(pipeline_rtf[0]);
-    j["rtf_map"] = Median(pipeline_rtf[1]);
-    j["rtf_online"] = Median(pipeline_rtf[2]);
-    j["rtf_dwa"] = Median(pipeline_rtf[3]);
-    std::cout << j.dump(2) << "\n";
-  } else {
-    std::printf("rollout on room-50 (%d scenes, median of %d repeats)\n", scene_count, repeats);
-    std::printf("  rtf_bare           %10.0f   (CPU time of this thread)\n", rtf_bare);
-    std::printf("  rtf_full           %10.0f   (target >= 7000)\n", rtf_full);
-    std::printf("  full_over_bare     %10.3f   (target >= 0.9)\n", rtf_full / rtf_bare);
-    for (std::size_t p = 0; p < 4; ++p) {
-      std::printf("  rtf_%-14s %10.0f   (%s%s)\n", kPipelines[p], Median(pipeline_rtf[p]), kPipelineFiles[p],
-                  p < 3 ? "; target >= 5000" : "");
-    }
-    std::printf("  speedup_2_threads  %10.3f   (target >= 1.85; wall time, load average %.1f)\n", sp, load);
-    std::printf("  control speedup    %10.3f   (trivial parallel loop: what the machine gives now)\n", Median(control));
-    std::printf("  CPU 2 thr / 1 thr  %10.3f   (1 = no parallel overhead)\n", Median(cpu_ratio));
-    std::printf("  wall-time RTFs     %10.0f bare, %.0f full\n", Median(bare_wall), Median(full_wall));
-    std::printf("  paper controller outcomes (rep 1): %zu success, %zu collision, %zu timeout\n", successes,
-                collisions, timeouts);
-    std::printf("large map: office 50 x 50 m, %zu boxes, %zu tasks, grid cell %.2f m, static scene %.2f MiB, "
-                "loaded in %.2f s\n",
-                map_static.obstacles().size(), map_scenes.size(), map_static.cell_m(),
-                static_cast<double>(map_static.memory_bytes()) / (1024.0 * 1024.0), map_load_s);
-    std::printf("  World heap per thread: %.0f KiB (at most %zu static fixtures, lazy); %.0f KiB with all %zu up front\n",
-                lazy_kib, lazy_fixtures, eager_kib, eager_fixtures);
-    std::printf("  rtf_map_large      %10.0f   (CPU time of this thread; %.0f s simulated per repeat)\n",
-                Median(map_rtf), map_sim_s);
-    std::printf("  map_over_room      %10.3f   (target >= 0.8)\n", Median(map_ratio));
-    std::printf("  outcomes (rep 1): %zu success, %zu collision, %zu timeout\n", map_success, map_collision,
-                map_timeout);
-  }
-  return checksum < 0 ? 1 : 0;
+  const RolloutReport report{args, setup, fig, memory, map_load_s, load};
+  if (args.json) PrintRolloutJson(report);
+  else PrintRolloutText(report);
+  return fig.checksum < 0 ? 1 : 0;
 }
 
 }  // namespace flctune::bench
