@@ -11,7 +11,7 @@
 #include "flctune/apps/controller_file.hpp"
 #include "flctune/apps/objective.hpp"
 #include "flctune/core/navigation.hpp"
-#include "flctune/sim/fuzzy_controller.hpp"
+#include "flctune/control/fuzzy_controller.hpp"
 #include "number_text.hpp"
 
 namespace flctune::apps {
@@ -160,7 +160,7 @@ Comparison Compare(const std::vector<CompareEntry>& controllers, const std::vect
         factories.push_back(MakeDwaControllerFactory(*e.dwa, e.pipeline, o.robot, o.sensor));
         continue;
       }
-      const core::NavigationOptions nav = sim::NavigationOptionsFor(o.robot, o.sensor, e.pipeline.perception);
+      const core::NavigationOptions nav = control::NavigationOptionsFor(o.robot, o.sensor, e.pipeline.perception);
       factories.push_back(MakeControllerFactory(std::make_shared<const core::NavigationController>(e.engine, nav),
                                                 e.pipeline, o.robot, o.sensor));
     } catch (const std::exception& ex) {
