@@ -180,26 +180,7 @@ void ReadFitness(Reader& root, CampaignConfig& c, const std::string& file) {
       c.fitness.objectives.push_back(*metric);
     }
   }
-  if (const toml::table* wt = r.Table("weights")) {
-    Reader w(*wt, "fitness.weights", file);
-    CostWeights& cw = c.fitness.weights;
-    const std::pair<const char*, double*> fields[] = {
-        {"failure", &cw.failure},       {"progress", &cw.progress},
-        {"collision", &cw.collision},   {"time", &cw.time},
-        {"path", &cw.path},             {"smoothness", &cw.smoothness},
-        {"clearance", &cw.clearance},   {"clearance_target_m", &cw.clearance_target_m},
-        {"time_cap", &cw.time_cap},     {"path_cap", &cw.path_cap}};
-    for (const auto& f : fields) {
-      if (w.Double(f.first, *f.second)) {
-        CostWeights probe = cw;
-        const std::vector<std::string> problems = probe.Validate();
-        for (const std::string& p : problems) {
-          if (p.find(std::string("::") + f.first + " ") != std::string::npos) w.Fail(f.first, p);
-        }
-      }
-    }
-    w.Finish();
-  }
+  base::ReadTable(r, CostWeightsSchema(), c.fitness.weights);
   r.Finish();
 }
 
@@ -548,7 +529,6 @@ std::string WriteResolvedCampaign(const CampaignConfig& c, bool include_threads)
       << "\n";
   }
   sim::WriteRobotTables(o, RobotOf(c));
-  const CostWeights& w = c.fitness.weights;
   o << "\n[fitness]\naggregate = " << Quote(ToString(c.fitness.aggregate)) << "\ncvar_alpha = " << F(c.fitness.cvar_alpha)
     << "\nsensor_noise = " << B(c.fitness.sensor_noise) << "\n";
   if (!c.fitness.objectives.empty()) {  // written only when set: resolved files of older runs stay the same
@@ -556,10 +536,7 @@ std::string WriteResolvedCampaign(const CampaignConfig& c, bool include_threads)
     for (std::size_t i = 0; i < c.fitness.objectives.size(); ++i) o << (i ? ", " : "") << Quote(ToString(c.fitness.objectives[i]));
     o << "]\n";
   }
-  o << "\n[fitness.weights]\nfailure = " << F(w.failure) << "\nprogress = " << F(w.progress) << "\ncollision = " << F(w.collision)
-    << "\ntime = " << F(w.time) << "\npath = " << F(w.path) << "\nsmoothness = " << F(w.smoothness)
-    << "\nclearance = " << F(w.clearance) << "\nclearance_target_m = " << F(w.clearance_target_m)
-    << "\ntime_cap = " << F(w.time_cap) << "\npath_cap = " << F(w.path_cap) << "\n";
+  base::WriteTable(o, CostWeightsSchema(), c.fitness.weights);
   const opt::MemeticOptions& m = c.optimizer;
   o << "\n[optimizer]\nmethod = " << Quote(opt::ToString(m.method)) << "\nrefine_every = " << m.refine_every
     << "\nrefine_at_end = " << B(m.refine_at_end) << "\nseed_with_template = " << B(c.seed_with_template) << "\n";

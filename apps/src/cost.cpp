@@ -1,31 +1,31 @@
 #include "flctune/apps/cost.hpp"
 
-#include <cmath>
-
-#include "flctune/core/numbers.hpp"
+#include "flctune/base/schema.hpp"
 
 namespace flctune::apps {
 
-std::vector<std::string> CostWeights::Validate() const {
-  std::vector<std::string> out;
-  auto nonneg = [&](const char* name, double v) {
-    if (!(v >= 0.0) || !std::isfinite(v)) out.push_back(std::string("CostWeights::") + name + " = " + core::FormatNumber(v) + "; must be finite and >= 0");
-  };
-  auto positive = [&](const char* name, double v) {
-    if (!(v > 0.0) || !std::isfinite(v)) out.push_back(std::string("CostWeights::") + name + " = " + core::FormatNumber(v) + "; must be finite and > 0");
-  };
-  nonneg("failure", failure);
-  nonneg("progress", progress);
-  nonneg("collision", collision);
-  nonneg("time", time);
-  nonneg("path", path);
-  nonneg("smoothness", smoothness);
-  nonneg("clearance", clearance);
-  positive("clearance_target_m", clearance_target_m);
-  positive("time_cap", time_cap);
-  positive("path_cap", path_cap);
-  return out;
+const base::Schema<CostWeights>& CostWeightsSchema() {
+  using W = CostWeights;
+  using namespace base;
+  const Range weight = AtLeast(0).Finite(), positive = Above(0).Finite();
+  static const Schema<W> s{
+      "fitness.weights",
+      "CostWeights",
+      {Number<W>("failure", &W::failure, "", weight, "added once for a failed episode"),
+       Number<W>("progress", &W::progress, "", weight, "failed episodes: * the fraction of the way still to go"),
+       Number<W>("collision", &W::collision, "", weight, "extra for a collision over a timeout"),
+       Number<W>("time", &W::time, "", weight, "* min(time / optimal_time - 1, time_cap)"),
+       Number<W>("path", &W::path, "", weight, "* min(path_ratio - 1, path_cap)"),
+       Number<W>("smoothness", &W::smoothness, "", weight, "* mean |dw/dt| of the yaw-rate command"),
+       Number<W>("clearance", &W::clearance, "", weight, "* max(0, 1 - min_clearance / clearance_target_m)"),
+       Number<W>("clearance_target_m", &W::clearance_target_m, "m", positive, "clearance below which the term starts"),
+       Number<W>("time_cap", &W::time_cap, "", positive, "cap of the time term"),
+       Number<W>("path_cap", &W::path_cap, "", positive, "cap of the path term")},
+      {}};
+  return s;
 }
+
+std::vector<std::string> CostWeights::Validate() const { return CostWeightsSchema().Problems(*this); }
 
 const char* ToString(CostAggregate a) { return a == CostAggregate::kCvar ? "cvar" : "mean"; }
 

@@ -99,7 +99,7 @@ TEST(CliSim, BadInputFailsWithAMessage) {
   std::ofstream(bad) << "[robot]\nradius_m = -1\n";
   r = Cli("eval " + Controller() + " --scenarios room:count=1 --robot " + bad);
   EXPECT_NE(r.status, 0);
-  EXPECT_NE(r.out.find("bad_robot.toml:2: RobotDef::radius_m"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("bad_robot.toml:2: robot.radius_m: RobotDef::radius_m"), std::string::npos) << r.out;
 }
 
 std::string ReadAll(const std::string& path) {

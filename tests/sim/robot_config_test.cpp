@@ -47,8 +47,8 @@ TEST(RobotConfig, LocatedErrors) {
   EXPECT_EQ(ErrorOf("[robot]\n\nmax_v_mps = \"fast\"\n"), "r.toml:3: robot.max_v_mps: expected a number, found a string");
   EXPECT_EQ(ErrorOf("[sensor]\nnum_rays = 2.5\n"), "r.toml:2: sensor.num_rays: expected an integer, found a float");
   EXPECT_EQ(ErrorOf("[sensor]\nmin_range_m = 0.4\nmax_range_m = 0.1\n"),
-            "r.toml:3: SensorDef::max_range_m = 0.1; must be > min_range_m and <= 100");
-  EXPECT_EQ(ErrorOf("[robot]\nmass_kg = -1\n"), "r.toml:2: RobotDef::mass_kg = -1; must be in (0, 10000)");
+            "r.toml:3: sensor.max_range_m: SensorDef::max_range_m = 0.1; must be > min_range_m and <= 100");
+  EXPECT_EQ(ErrorOf("[robot]\nmass_kg = -1\n"), "r.toml:2: robot.mass_kg: RobotDef::mass_kg = -1; must be in (0, 10000)");
   EXPECT_EQ(ErrorOf("[world]\nvelocity_iterations = 8\nphysics_dt_s = 0.0222\n")
                 .rfind("r.toml:3: world.physics_dt_s: EpisodeOptions::world.physics_dt_s", 0),
             0u);

@@ -10,6 +10,11 @@
 
 #include "flctune/apps/episode_metrics.hpp"
 
+namespace flctune::base {
+template <class S>
+struct Schema;  // base/schema.hpp
+}  // namespace flctune::base
+
 namespace flctune::apps {
 
 // Per-episode cost (objective.hpp, EpisodeCost) = sum of weighted terms.
@@ -42,6 +47,10 @@ struct CostWeights {
   // Every problem "CostWeights::time = -1; must be >= 0"; empty = valid.
   std::vector<std::string> Validate() const;
 };
+
+// The keys of a campaign's [fitness.weights]: every field above, with its
+// rule (base/schema.hpp). CostWeights::Validate() is this table's check.
+const base::Schema<CostWeights>& CostWeightsSchema();
 
 enum class CostAggregate { kMean, kCvar };  // "mean", "cvar"
 const char* ToString(CostAggregate a);

@@ -11,7 +11,7 @@
 //   s.Read(reader, def);            // every present key; then every field's rule, at its key's line
 //   s.Write(out, def);              // "radius_m = 0.178\n"..., numbers that read back bit-identically
 //   s.Validate(def);                // "RobotDef::radius_m = 3; must be in (0, 2]" or nullopt
-//                                   // (Read reports the same message at radius_m's line)
+//                                   // (Read reports "robot.radius_m: " and it at radius_m's line)
 //   s.Reference(RobotDef{});        // a markdown table: key | unit | legal | default | meaning
 //
 // A field's rule may read other fields of the struct (SensorDef::max_range_m
@@ -266,10 +266,8 @@ struct Schema {
     for (const RenamedKey& k : renamed) r.Renamed(k.old_key, k.hint);
   }
   void Check(toml_reader::Reader& r, const S& s) const {
-    if (auto message = Validate(s)) {
-      for (const Field<S>& f : fields) {
-        if (f.check(s)) throw ParseError(r.file(), r.Line(f.key), *message);
-      }
+    for (const Field<S>& f : fields) {
+      if (auto rule = f.check(s)) throw ParseError(r.file(), r.Line(f.key), r.Path(f.key) + ": " + Message(f, s, *rule));
     }
   }
   // "key = value" lines, one per field, in table order.
@@ -281,9 +279,20 @@ struct Schema {
   // The first broken rule as "Type::member = value; rule".
   std::optional<std::string> Validate(const S& s) const {
     for (const Field<S>& f : fields) {
-      if (auto rule = f.check(s)) return type_name + "::" + f.member + " = " + f.show(s) + "; " + *rule;
+      if (auto rule = f.check(s)) return Message(f, s, *rule);
     }
     return std::nullopt;
+  }
+  // Every broken rule, in table order.
+  std::vector<std::string> Problems(const S& s) const {
+    std::vector<std::string> out;
+    for (const Field<S>& f : fields) {
+      if (auto rule = f.check(s)) out.push_back(Message(f, s, *rule));
+    }
+    return out;
+  }
+  std::string Message(const Field<S>& f, const S& s, const std::string& rule) const {
+    return type_name + "::" + f.member + " = " + f.show(s) + "; " + rule;
   }
   // A markdown table of the fields with the defaults of `defaults`.
   std::string Reference(const S& defaults) const {
