@@ -75,7 +75,7 @@
 // const and may run concurrently (DecodeInto with one `out` per thread).
 //
 // Suggested campaign TOML layout (parsed in apps/, field for field):
-//   [[tune.breakpoints]]
+//   [[tunable.breakpoints]]
 //   variables = ["goal_heading"]        # several names = shared genes
 //   terms = []                          # empty = every term
 //   partition = "shared"                # "shared" | "free"
@@ -84,7 +84,7 @@
 //   min_gap_fraction = 0.01
 //   tune_scale = true
 //   scale_ratio = 2.0
-//   [[tune.constants]]
+//   [[tunable.constants]]
 //   output = "tracking_v"
 //   terms = []                          # empty = every Constant term
 //   bounds = { kind = "interval", below = 0.0, above = 0.7 }
