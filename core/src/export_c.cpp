@@ -7,6 +7,7 @@
 #include <sstream>
 #include <stdexcept>
 
+#include "compiled_layout.hpp"
 #include "export_c_runtime.hpp"
 #include "flctune/core/compiled.hpp"
 #include "flctune/core/membership.hpp"

@@ -154,10 +154,18 @@ class Scratch {
 
 class CompiledEngine {
  public:
-  CompiledEngine() = default;  // an empty engine: no inputs, no outputs
+  CompiledEngine();  // an empty engine: no inputs, no outputs
+  // Copies and moves as a value. Declared here and defaulted in compiled.cpp,
+  // where the private element types of the arrays below are complete.
+  CompiledEngine(const CompiledEngine&);
+  CompiledEngine(CompiledEngine&&) noexcept;
+  CompiledEngine& operator=(const CompiledEngine&);
+  CompiledEngine& operator=(CompiledEngine&&) noexcept;
+  ~CompiledEngine();
 
-  int input_count() const { return static_cast<int>(inputs_.size()); }
-  int output_count() const { return static_cast<int>(outputs_.size()); }
+  // (Counted by the name arrays, which have one entry per variable.)
+  int input_count() const { return static_cast<int>(input_names_.size()); }
+  int output_count() const { return static_cast<int>(output_names_.size()); }
   // Names, in the engine's order (for lookups at set-up time, never per step).
   const std::string& input_name(int i) const { return input_names_.at(static_cast<std::size_t>(i)); }
   const std::string& output_name(int o) const { return output_names_.at(static_cast<std::size_t>(o)); }
@@ -188,7 +196,29 @@ class CompiledEngine {
  private:
   friend CompiledEngine Compile(const Engine& engine);
   friend struct CSourceWriter;  // export_c.cpp: C code generated from these arrays
-  struct Impl;  // compile-time helpers live in compiled.cpp
+  struct Impl;  // Compile's phases and the engines' helpers (compiled_layout.hpp)
+
+  // The flat arrays. Their element types are private and defined in
+  // core/src/compiled_layout.hpp, which documents each field; only the
+  // arrays themselves are declared here (std::vector allows an incomplete
+  // element type), because the engine holds them by value: Evaluate reaches
+  // each through one load from `this`, as it would with the types here.
+  struct Input;
+  struct Slot;
+  struct Op;
+  struct Conclusion;
+  struct CompiledRule;
+  struct Block;
+  struct UniformGroup;
+  struct KindGroup;
+  struct GroupedTerm;
+  struct PiecewiseTerm;
+  struct TriangleTerm;
+  struct RampTerm;
+  struct IntervalEntry;
+  struct IntervalBucket;
+  struct IntervalTables;
+  struct Output;
 
   // --- terms: every term of every variable, inputs first -----------------
   std::vector<TermKind> term_kind_;
@@ -198,167 +228,43 @@ class CompiledEngine {
   std::vector<double> params_;
 
   // --- inputs -------------------------------------------------------------
-  struct Input {
-    double minimum = 0.0, maximum = 1.0;
-    bool lock_range = false;
-    int term_begin = 0, term_end = 0;     // global term indices
-  };
   std::vector<Input> inputs_;
   std::vector<std::string> input_names_;
 
   // --- proposition slots: hedged input memberships ------------------------
-  struct Slot {
-    enum class Kind : std::uint8_t { kTerm, kConstant } kind = Kind::kTerm;
-    int term = -1;                        // global term index (kTerm)
-    int hedge_begin = 0, hedge_count = 0; // into hedges_
-    double constant = 0.0;                // kConstant
-  };
   std::vector<Slot> slots_;
   std::vector<int> hedged_slot_index_;    // slots recomputed per evaluation
   std::vector<Hedge> hedges_;
 
   // --- antecedents --------------------------------------------------------
-  struct Op {
-    enum class Kind : std::uint8_t { kSlot, kOutputProposition, kAnd, kOr } kind = Kind::kSlot;
-    int slot = -1;                        // kSlot: value index into Scratch::slots_ (after Compile)
-    int output = -1, term = -1;           // kOutputProposition (term: local index, -1 for `any`)
-    int hedge_begin = 0, hedge_count = 0; // kOutputProposition
-  };
   std::vector<Op> ops_;
   std::vector<int> chain_slots_;          // value indices into Scratch::slots_
 
   // --- consequents --------------------------------------------------------
-  struct Conclusion {
-    int output = -1;
-    int term = -1;                        // local index in the output
-    int hedge_begin = 0, hedge_count = 0;
-    double constant = 0.0;                // fast TSK outputs: the term's value
-  };
   std::vector<Conclusion> conclusions_;
-
-  struct CompiledRule {
-    bool chain = false;                   // antecedent is chain_slots_[chain_begin, +chain_count)
-    bool chain_is_or = false;             // chain operator: false = and, true = or
-    int chain_begin = 0, chain_count = 0;
-    int op_begin = 0, op_count = 0;       // otherwise: postfix program in ops_
-    int conclusion_begin = 0, conclusion_count = 0;
-    double weight = 1.0;
-    bool enabled = true;                  // disabled rules still count for First/Last/Highest/Lowest/Proportional
-  };
   std::vector<CompiledRule> rules_;
 
-  struct Block {
-    int rule_begin = 0, rule_end = 0;
-    bool has_conjunction = false, has_disjunction = false, has_implication = false;
-    TNorm conjunction = TNorm::kMinimum;
-    SNorm disjunction = SNorm::kMaximum;
-    TNorm implication = TNorm::kMinimum;
-    Activation activation;
-    // 0: generic; 1: General + and-chains + Minimum; 2: ... + AlgebraicProduct
-    int fast_kind = 0;
-    // The "uniform" fast path (the paper's blocks): additionally every rule
-    // is enabled, has `chain_length` (1-4) propositions and concludes the same
-    // `conclusion_count` (1-4) distinct fast outputs in the same order, with
-    // finite constants. Its rules are then laid out with fixed strides in
-    // uniform_slots_ (rules x chain_length), uniform_constants_ (rules x
-    // conclusion_count) and uniform_weights_ (rules), from the *_begin below.
-    bool uniform = false;
-    bool unit_weights = false;            // every weight is 1: skip the multiply
-    int chain_length = 0, conclusion_count = 0;
-    int uniform_outputs[4] = {-1, -1, -1, -1};
-    int uniform_slot_begin = 0, uniform_constant_begin = 0, uniform_weight_begin = 0;
-    // Consecutive rules whose first chain_length - 1 slots are the same
-    // (a rule table in "last variable fastest" order) form a group: the
-    // prefix of the fold is computed once per group (the same operands in
-    // the same order, so the same bits).
-    int uniform_group_begin = 0, uniform_group_count = 0;
-    // "Grid" uniform blocks (the paper's rule tables): the rules are exactly
-    // the cartesian product of per-position slot lists, in any order.
-    // grid_size[d] slots for position d live in grid_slots_ from
-    // grid_slot_begin[d]; grid_rules_[grid_rule_begin + tuple] is the local
-    // rule of the tuple (j_0, ..., j_{L-1}), tuple = mixed radix, last
-    // position fastest; grid_in_order: that map is the identity. Evaluate
-    // then visits only the tuples whose every proposition is non-zero (see
-    // GridRules in compiled.cpp).
-    bool grid = false, grid_in_order = false;
-    int grid_size[4] = {0, 0, 0, 0};
-    int grid_slot_begin[4] = {0, 0, 0, 0};
-    int grid_rule_begin = 0;
-    // Uniform blocks: the instantiation of RunUniform for this block's
-    // (chain_length, conclusion_count, norm, unit weights, grid), chosen
-    // once by Compile instead of per evaluation.
-    void (*run_uniform)(const CompiledEngine&, const Block&, Scratch&) = nullptr;
-  };
+  // --- rule blocks and their fast layouts -----------------------------------
   std::vector<int> grid_slots_;
   std::vector<int> grid_rules_;
-  struct UniformGroup {
-    int begin = 0, count = 0;             // rules [begin, begin + count) of the block, local indices
-  };
   std::vector<UniformGroup> uniform_groups_;
   std::vector<Block> blocks_;
   std::vector<int> uniform_slots_;
   std::vector<double> uniform_constants_;
   std::vector<double> uniform_weights_;
 
-  // Input terms grouped by kind, so each group runs Membership with a
-  // compile-time kind (the switch folds away); the groups' [begin, end)
-  // index grouped_terms_.
-  struct KindGroup {
-    TermKind kind = TermKind::kTriangle;
-    int begin = 0, end = 0;
-  };
+  // --- input terms by evaluation path (kind groups, flat lists) -----------
   std::vector<KindGroup> kind_groups_;
-  struct GroupedTerm {                    // one record per input term: one load stream
-    int term = 0, input = 0, param_begin = 0, param_count = 0;
-    double height = 1.0;
-  };
   std::vector<GroupedTerm> grouped_terms_;
-  // Triangle, Trapezoid and Ramp terms (parallel to grouped_terms_, `exact`
-  // false for the others): fuzzylite's tolerant comparisons of x against a
-  // breakpoint p as one exact comparison each, via thresholds computed once
-  // by Compile: IsLt(x, p) == (x < lo[k]) and IsGt(x, p) == (x > hi[k]) for
-  // every non-NaN x, so IsEq(x, p) == (lo[k] <= x && x <= hi[k]),
-  // IsLE == (x <= hi[k]), IsGE == (x >= lo[k]) (proof in compiled.cpp).
-  struct PiecewiseTerm {
-    bool exact = false;                   // thresholds valid (no NaN parameter)
-    int ramp_mode = 0;                    // Ramp: 0 start == end (tolerant), 1 rising, 2 falling
-    double lo[4] = {0, 0, 0, 0}, hi[4] = {0, 0, 0, 0};
-  };
   std::vector<PiecewiseTerm> piecewise_terms_;
-  // Exact Triangles and non-degenerate exact Ramps (the paper's terms), in
-  // flat self-contained records, not in the kind groups: one loop per list.
-  struct TriangleTerm {
-    int input = 0, term = 0;
-    double a = 0, b = 0, c = 0, height = 1.0;
-    double lo_a = 0, lo_b = 0, hi_b = 0, hi_c = 0;  // PiecewiseTerm thresholds of a, b, c
-  };
-  struct RampTerm {                       // rising: start < end; falling: start > end
-    int input = 0, term = 0;
-    double start = 0, end = 0, height = 1.0;
-    double zero_edge = 0, one_edge = 0;   // rising: hi(start), lo(end); falling: lo(start), hi(end)
-  };
   std::vector<TriangleTerm> triangle_terms_;
   std::vector<RampTerm> rising_ramps_, falling_ramps_;
 
-  // --- the "interval grid" engine (see Fast paths; BuildIntervalGrid and
-  // RunIntervalGrid in compiled.cpp) -------------------------------------
-  // Chosen by Compile for a whole engine of one uniform rule block whose
-  // rules are a complete grid over input variables of Triangle/Trapezoid/
-  // Ramp terms. Per grid position d (the d-th proposition of every rule,
-  // always the same input), the sorted cuts c_0 < c_1 < ... split the real
-  // line into intervals where every term takes one fixed branch of
-  // Membership; interval k = #{c : x >= c}, found through a bucket table.
-  // Each interval lists only its terms that are not the constant 0, each as
-  // value + (h (x - p)) / den (or, for a Trapezoid's rising edge,
-  // value + h Min(1, (x - p) / den)), padded with zero entries to the
-  // position's fixed `width` (so every loop has a fixed trip count).
-  struct IntervalEntry {
-    double value = 0.0;                   // the constant branch's value (h * 1.0), else 0
-    double h = 0.0, p = 0.0, den = 1.0;   // the linear branch (h = 0, p = 0, den = 1 for a constant)
-    int offset = 0;                       // list index j_d times the position's tuple stride; padding: R,
-                                          // more than any real tuple (such tuples map to the trash rule)
-    int clip = 0;                         // 1: h * Min(1, (x - p) / den) (Trapezoid a..b)
-  };
+  // --- the "interval grid" engine (see Fast paths and compiled_layout.hpp) --
+  // IntervalGrid and its parts stay defined here: interval_grid_ is held by
+  // value, so RunIntervalGrid reads it at a fixed offset from the engine
+  // with no extra load per evaluation (an incomplete type could only sit
+  // behind a pointer).
   struct IntervalPosition {
     int input = 0;
     bool lock_range = false;
@@ -393,18 +299,6 @@ class CompiledEngine {
     // EvaluateGeneral.
     void (*run)(const CompiledEngine&, const double*, Scratch&, double*) = nullptr;
   };
-  struct IntervalBucket {
-    double cut[2] = {0.0, 0.0};
-    // Per interval: (index of the row's first double in interval_rows_, a
-    // multiple of 8) | (an entry has clip), or -1: more than W entries.
-    int begin[3] = {-1, -1, -1};
-  };
-  struct IntervalTables {                 // the per-tuple tables, as pointers for the hot loop
-    const int* tuple_rule;
-    const double* tuple_weights;
-    const double* tuple_constants;
-    bool unit_weights;
-  };
   IntervalGrid interval_grid_;
   std::vector<IntervalBucket> interval_buckets_;
   // Interval rows (row_width = W rounded up to even entries, padding
@@ -423,27 +317,6 @@ class CompiledEngine {
   std::vector<double> interval_constants_;
 
   // --- outputs ------------------------------------------------------------
-  struct Output {
-    bool enabled = true;
-    double minimum = 0.0, maximum = 1.0;
-    bool lock_range = false;
-    bool has_aggregation = false;
-    SNorm aggregation = SNorm::kMaximum;
-    Defuzzifier defuzzifier;
-    double default_value = 0.0;
-    bool lock_previous = false;
-    int term_begin = 0, term_count = 0;   // global term indices
-    bool fast_tsk = false;                // accumulated in place (see header)
-    int activated_begin = 0, activated_capacity = 0;  // segment in Scratch::activated_*
-    // Integral defuzzifiers: tables of Membership(term, x_i), one row of
-    // `resolution` samples per term, at x_i = min + (i + 0.5) dx (left, for
-    // Centroid, Bisector, MeanOfMaximum, SmallestOfMaximum) and/or at
-    // x'_j = max - (j + 0.5) dx (right, for Bisector, LargestOfMaximum):
-    // the exact points DefuzzifyIntegral (defuzzify.hpp) samples.
-    int table_left_begin = -1, table_right_begin = -1;
-    bool has_linear_term = false;         // Linear terms: value from the inputs, not tabulated
-    bool tables_nan_free = false;         // no NaN in this output's tables: plain min/max (vectorised)
-  };
   std::vector<Output> outputs_;
   std::vector<std::string> output_names_;
   std::vector<double> tables_;
@@ -454,13 +327,10 @@ class CompiledEngine {
   int max_stack_ = 0;
   bool any_output_proposition_ = false;
 
-  // Evaluation steps (compiled.cpp).
+  // The general engine's steps (compiled_general.cpp); the uniform, grid
+  // and interval-grid engines are Impl's (compiled_layout.hpp).
   void ComputeMemberships(const double* values, double* mu) const;
-  template <int L, int K, bool kProduct, bool kUnitWeights, bool kGrid>
-  static void RunUniform(const CompiledEngine& ce, const Block& block, Scratch& s);
   void EvaluateGeneral(const double* inputs, Scratch& s, double* outputs) const;  // every step, no fast engine
-  template <int L, int K, int W, bool kProduct, bool kInOrder>
-  static void RunIntervalGrid(const CompiledEngine& ce, const double* inputs, Scratch& s, double* outputs);
   double RunAntecedent(const CompiledRule& rule, const Block& block, Scratch& s) const;
   double OutputActivationDegree(int output, int term, const Scratch& s) const;
   void Fire(const CompiledRule& rule, const Block& block, double degree, Scratch& s) const;
