@@ -286,12 +286,16 @@ Codec::Codec(Engine template_engine, TunableSpec spec) : template_(std::move(tem
     }
 }
 
-void Codec::AddBreakpointGroup(int group_index) {
-  const BreakpointGroup& group = spec_.breakpoints[static_cast<std::size_t>(group_index)];
-  const std::string where = "breakpoints[" + std::to_string(group_index) + "]";
+// ---------------------------------------------------------------- breakpoint groups, step by step
 
+namespace {
+
+// The group's variables, which must share one finite universe and the same
+// term kinds in the same order.
+std::vector<VariableView> GroupVariables(const Engine& template_engine, const BreakpointGroup& group,
+                                         const std::string& where) {
   std::vector<VariableView> vars;
-  for (const std::string& name : group.variables) vars.push_back(FindVariable(template_, name, where));
+  for (const std::string& name : group.variables) vars.push_back(FindVariable(template_engine, name, where));
   const VariableView& first = vars.front();
   const double minimum = first.minimum, maximum = first.maximum;
   const double width = maximum - minimum;
@@ -309,8 +313,12 @@ void Codec::AddBreakpointGroup(int group_index) {
       throw std::invalid_argument(where + ": variables '" + first.name + "' and '" + v.name +
                                   "' share genes but do not have the same term kinds in the same order");
   }
+  return vars;
+}
 
-  // Which terms move.
+// Which terms move (of every variable: they have the same terms).
+std::vector<bool> SelectedTerms(const BreakpointGroup& group, const VariableView& first, const std::string& where) {
+  const std::size_t term_count = first.terms->size();
   std::vector<bool> selected(term_count, group.terms.empty());
   for (const std::string& name : group.terms) {
     bool found = false;
@@ -318,76 +326,91 @@ void Codec::AddBreakpointGroup(int group_index) {
       if ((*first.terms)[t].name == name) selected[t] = found = true;
     if (!found) throw std::invalid_argument(where + ": variable '" + first.name + "' has no term '" + name + "'");
   }
+  return selected;
+}
 
-  const double tol = 1e-9 * width;
-  // Sorted knot prototypes of each variable of the group.
-  std::vector<std::vector<Proto>> per_variable;
-  for (const VariableView& v : vars) {
-    std::vector<Entry> entries;
-    for (std::size_t t = 0; t < term_count; ++t) {
-      const Term& term = (*v.terms)[t];
-      std::vector<int> positions;
-      int scale = -1;
-      if (!TunableLayout(term.kind, &positions, &scale)) {
-        if (selected[t])
-          throw std::invalid_argument(where + ": variable '" + v.name + "' term '" + term.name + "' is a " +
-                                      KindName(term.kind) +
-                                      ", which cannot be breakpoint-tuned (supported: Triangle, Trapezoid, Rectangle, "
-                                      "Ramp, Gaussian, Bell, PiShape, SShape, ZShape); list the other terms in "
-                                      "`terms`");
-        continue;
-      }
-      const std::size_t needed = static_cast<std::size_t>(std::max(positions.back(), scale)) + 1;
-      if (term.parameters.size() < needed)
-        throw std::invalid_argument(where + ": variable '" + v.name + "' term '" + term.name + "' has " +
-                                    std::to_string(term.parameters.size()) + " parameters, a " +
-                                    KindName(term.kind) + " needs " + std::to_string(needed));
-      for (int p : positions)
-        if (std::isnan(term.parameters[static_cast<std::size_t>(p)]))
-          throw std::invalid_argument(where + ": variable '" + v.name + "' term '" + term.name + "' parameter " +
-                                      ParameterName(term.kind, p) + " is NaN");
-      if (selected[t] && scale >= 0) {
-        const double s = term.parameters[static_cast<std::size_t>(scale)];
-        if (!(s > 0.0) || !std::isfinite(s))
-          throw std::invalid_argument(where + ": variable '" + v.name + "' term '" + term.name + "' " +
-                                      ParameterName(term.kind, scale) + " = " + Num(s) + " (must be finite and > 0)");
-      }
-      // Rank of each position within the term (stable for ties).
-      std::vector<int> order = positions;
-      std::stable_sort(order.begin(), order.end(), [&](int a, int b) {
-        return term.parameters[static_cast<std::size_t>(a)] < term.parameters[static_cast<std::size_t>(b)];
-      });
-      for (std::size_t r = 0; r < order.size(); ++r) {
-        Entry e;
-        e.value = term.parameters[static_cast<std::size_t>(order[r])];
-        e.fraction = order.size() > 1 ? static_cast<double>(r) / static_cast<double>(order.size() - 1) : 0.5;
-        e.term = static_cast<int>(t);
-        e.parameter = order[r];
-        e.pinned = !selected[t] || !(e.value > minimum && e.value < maximum);
-        entries.push_back(e);
-      }
+// The variable's knot entries: every position parameter of its
+// breakpoint-tunable terms with its rank within the term (the terms are
+// checked on the way), in the global order.
+std::vector<Entry> KnotEntries(const VariableView& v, const std::vector<bool>& selected, double minimum, double maximum,
+                               const std::string& where) {
+  const std::size_t term_count = selected.size();
+  std::vector<Entry> entries;
+  for (std::size_t t = 0; t < term_count; ++t) {
+    const Term& term = (*v.terms)[t];
+    std::vector<int> positions;
+    int scale = -1;
+    if (!TunableLayout(term.kind, &positions, &scale)) {
+      if (selected[t])
+        throw std::invalid_argument(where + ": variable '" + v.name + "' term '" + term.name + "' is a " +
+                                    KindName(term.kind) +
+                                    ", which cannot be breakpoint-tuned (supported: Triangle, Trapezoid, Rectangle, "
+                                    "Ramp, Gaussian, Bell, PiShape, SShape, ZShape); list the other terms in "
+                                    "`terms`");
+      continue;
     }
-    // Global order: by value; ties left foot first, so splitting a tie (kFree) widens overlaps.
-    std::stable_sort(entries.begin(), entries.end(), [](const Entry& a, const Entry& b) {
-      if (a.value != b.value) return a.value < b.value;
-      return a.fraction < b.fraction;
+    const std::size_t needed = static_cast<std::size_t>(std::max(positions.back(), scale)) + 1;
+    if (term.parameters.size() < needed)
+      throw std::invalid_argument(where + ": variable '" + v.name + "' term '" + term.name + "' has " +
+                                  std::to_string(term.parameters.size()) + " parameters, a " +
+                                  KindName(term.kind) + " needs " + std::to_string(needed));
+    for (int p : positions)
+      if (std::isnan(term.parameters[static_cast<std::size_t>(p)]))
+        throw std::invalid_argument(where + ": variable '" + v.name + "' term '" + term.name + "' parameter " +
+                                    ParameterName(term.kind, p) + " is NaN");
+    if (selected[t] && scale >= 0) {
+      const double s = term.parameters[static_cast<std::size_t>(scale)];
+      if (!(s > 0.0) || !std::isfinite(s))
+        throw std::invalid_argument(where + ": variable '" + v.name + "' term '" + term.name + "' " +
+                                    ParameterName(term.kind, scale) + " = " + Num(s) + " (must be finite and > 0)");
+    }
+    // Rank of each position within the term (stable for ties).
+    std::vector<int> order = positions;
+    std::stable_sort(order.begin(), order.end(), [&](int a, int b) {
+      return term.parameters[static_cast<std::size_t>(a)] < term.parameters[static_cast<std::size_t>(b)];
     });
-    std::vector<Proto> protos;
-    for (const Entry& e : entries) {
-      if (!(e.value > minimum && e.value < maximum)) continue;  // at or beyond the universe: never moves
-      const bool merge = !protos.empty() &&
-                         (group.partition == PartitionMode::kShared ? Near(protos.back().value, e.value, tol)
-                                                                    : (e.pinned && protos.back().pinned &&
-                                                                       protos.back().value == e.value));
-      if (!merge) {
-        protos.emplace_back();
-        protos.back().value = e.value;
-      }
-      protos.back().pinned = protos.back().pinned || e.pinned;
-      protos.back().entries.push_back(e);
+    for (std::size_t r = 0; r < order.size(); ++r) {
+      Entry e;
+      e.value = term.parameters[static_cast<std::size_t>(order[r])];
+      e.fraction = order.size() > 1 ? static_cast<double>(r) / static_cast<double>(order.size() - 1) : 0.5;
+      e.term = static_cast<int>(t);
+      e.parameter = order[r];
+      e.pinned = !selected[t] || !(e.value > minimum && e.value < maximum);
+      entries.push_back(e);
     }
-    per_variable.push_back(std::move(protos));
   }
+  // Global order: by value; ties left foot first, so splitting a tie (kFree) widens overlaps.
+  std::stable_sort(entries.begin(), entries.end(), [](const Entry& a, const Entry& b) {
+    if (a.value != b.value) return a.value < b.value;
+    return a.fraction < b.fraction;
+  });
+  return entries;
+}
+
+// The variable's knot prototypes: its entries inside the universe, merged
+// where they are one knot (shared partition: within tol; free: equal and pinned).
+std::vector<Proto> MergeEntries(const std::vector<Entry>& entries, const BreakpointGroup& group, double minimum,
+                                double maximum, double tol) {
+  std::vector<Proto> protos;
+  for (const Entry& e : entries) {
+    if (!(e.value > minimum && e.value < maximum)) continue;  // at or beyond the universe: never moves
+    const bool merge = !protos.empty() &&
+                       (group.partition == PartitionMode::kShared ? Near(protos.back().value, e.value, tol)
+                                                                  : (e.pinned && protos.back().pinned &&
+                                                                     protos.back().value == e.value));
+    if (!merge) {
+      protos.emplace_back();
+      protos.back().value = e.value;
+    }
+    protos.back().pinned = protos.back().pinned || e.pinned;
+    protos.back().entries.push_back(e);
+  }
+  return protos;
+}
+
+void CheckSameBreakpoints(const std::vector<VariableView>& vars, const std::vector<std::vector<Proto>>& per_variable,
+                          double tol, const std::string& where) {
+  const VariableView& first = vars.front();
   for (std::size_t v = 1; v < vars.size(); ++v) {
     bool same = per_variable[v].size() == per_variable[0].size();
     for (std::size_t k = 0; same && k < per_variable[0].size(); ++k)
@@ -397,153 +420,207 @@ void Codec::AddBreakpointGroup(int group_index) {
       throw std::invalid_argument(where + ": variables '" + first.name + "' and '" + vars[v].name +
                                   "' share genes but their templates do not have the same breakpoints");
   }
+}
 
-  auto refs_of = [&](std::size_t k, bool* pinned) {
-    std::vector<ParamRef> refs;
-    for (std::size_t v = 0; v < vars.size(); ++v) {
-      const Proto& p = per_variable[v][k];
-      *pinned = *pinned || p.pinned;
-      for (const Entry& e : p.entries)
-        refs.push_back({vars[v].output, vars[v].index, e.term, e.parameter, e.value});
-    }
-    return refs;
-  };
+}  // namespace
 
-  const std::vector<Proto>& protos = per_variable[0];
-  Chain chain;
-  chain.symmetric = group.symmetric;
-  chain.center = minimum + 0.5 * width;
-  const double spec_gap = group.min_gap_fraction * width;
-  double first_gap_cap = spec_gap;
-  if (!group.symmetric) {
-    chain.start = minimum;
-    for (std::size_t k = 0; k < protos.size(); ++k) {
-      Knot knot;
-      knot.template_value = protos[k].value;
-      knot.params = refs_of(k, &knot.pinned);
-      chain.knots.push_back(std::move(knot));
-    }
-  } else {
-    const double s = chain.center;
-    chain.start = s;
-    std::vector<std::size_t> negative, positive;
-    bool has_center = false;
-    for (std::size_t k = 0; k < protos.size(); ++k) {
-      if (Near(protos[k].value, s, tol)) {
-        has_center = true;  // stays at the centre: pinned
-      } else if (protos[k].value < s) {
-        negative.push_back(k);
-      } else {
-        positive.push_back(k);
+// The steps of AddBreakpointGroup that use Codec's private types: a nested
+// class of Codec, defined here only.
+struct Codec::BreakpointSteps {
+  // The chain of the first variable's prototypes (each knot with the
+  // parameters of every variable); a symmetric chain pairs each knot above
+  // the centre with its mirror below. *first_gap_cap_out: the first knot's gap cap.
+  static Chain BuildChain(const BreakpointGroup& group, const std::vector<VariableView>& vars,
+                          const std::vector<std::vector<Proto>>& per_variable, double tol, const std::string& where,
+                          double* first_gap_cap_out) {
+    const VariableView& first = vars.front();
+    const double minimum = first.minimum, maximum = first.maximum;
+    const double width = maximum - minimum;
+    auto refs_of = [&](std::size_t k, bool* pinned) {
+      std::vector<ParamRef> refs;
+      for (std::size_t v = 0; v < vars.size(); ++v) {
+        const Proto& p = per_variable[v][k];
+        *pinned = *pinned || p.pinned;
+        for (const Entry& e : p.entries)
+          refs.push_back({vars[v].output, vars[v].index, e.term, e.parameter, e.value});
       }
-    }
-    std::reverse(negative.begin(), negative.end());  // from the centre outwards
-    if (negative.size() != positive.size())
-      throw std::invalid_argument(where + ": variable '" + first.name + "' is not symmetric around " + Num(s) +
-                                  ": " + std::to_string(negative.size()) + " breakpoints below the centre, " +
-                                  std::to_string(positive.size()) + " above");
-    for (std::size_t j = 0; j < positive.size(); ++j) {
-      const double up = protos[positive[j]].value - s, down = s - protos[negative[j]].value;
-      if (!Near(up, down, tol))
+      return refs;
+    };
+
+    const std::vector<Proto>& protos = per_variable[0];
+    Chain chain;
+    chain.symmetric = group.symmetric;
+    chain.center = minimum + 0.5 * width;
+    const double spec_gap = group.min_gap_fraction * width;
+    double first_gap_cap = spec_gap;
+    if (!group.symmetric) {
+      chain.start = minimum;
+      for (std::size_t k = 0; k < protos.size(); ++k) {
+        Knot knot;
+        knot.template_value = protos[k].value;
+        knot.params = refs_of(k, &knot.pinned);
+        chain.knots.push_back(std::move(knot));
+      }
+    } else {
+      const double s = chain.center;
+      chain.start = s;
+      std::vector<std::size_t> negative, positive;
+      bool has_center = false;
+      for (std::size_t k = 0; k < protos.size(); ++k) {
+        if (Near(protos[k].value, s, tol)) {
+          has_center = true;  // stays at the centre: pinned
+        } else if (protos[k].value < s) {
+          negative.push_back(k);
+        } else {
+          positive.push_back(k);
+        }
+      }
+      std::reverse(negative.begin(), negative.end());  // from the centre outwards
+      if (negative.size() != positive.size())
         throw std::invalid_argument(where + ": variable '" + first.name + "' is not symmetric around " + Num(s) +
-                                    ": breakpoint " + Num(protos[positive[j]].value) + " has no mirror (nearest " +
-                                    Num(protos[negative[j]].value) + ")");
-      Knot knot;
-      knot.template_value = protos[positive[j]].value;
-      knot.params = refs_of(positive[j], &knot.pinned);
-      knot.mirrors = refs_of(negative[j], &knot.pinned);
-      chain.knots.push_back(std::move(knot));
+                                    ": " + std::to_string(negative.size()) + " breakpoints below the centre, " +
+                                    std::to_string(positive.size()) + " above");
+      for (std::size_t j = 0; j < positive.size(); ++j) {
+        const double up = protos[positive[j]].value - s, down = s - protos[negative[j]].value;
+        if (!Near(up, down, tol))
+          throw std::invalid_argument(where + ": variable '" + first.name + "' is not symmetric around " + Num(s) +
+                                      ": breakpoint " + Num(protos[positive[j]].value) + " has no mirror (nearest " +
+                                      Num(protos[negative[j]].value) + ")");
+        Knot knot;
+        knot.template_value = protos[positive[j]].value;
+        knot.params = refs_of(positive[j], &knot.pinned);
+        knot.mirrors = refs_of(negative[j], &knot.pinned);
+        chain.knots.push_back(std::move(knot));
+      }
+      // Without a knot at the centre, the innermost pair is 2 x apart: half the gap each.
+      if (!has_center) first_gap_cap = 0.5 * spec_gap;
     }
-    // Without a knot at the centre, the innermost pair is 2 x apart: half the gap each.
-    if (!has_center) first_gap_cap = 0.5 * spec_gap;
+    *first_gap_cap_out = first_gap_cap;
+    return chain;
   }
 
   // Gaps, bounds and the fixed upper limits (from the right).
-  const std::size_t n = chain.knots.size();
-  for (std::size_t k = 0; k < n; ++k) {
-    Knot& knot = chain.knots[k];
-    const double previous = k == 0 ? chain.start : chain.knots[k - 1].template_value;
-    const double cap = k == 0 ? first_gap_cap : spec_gap;
-    knot.gap = std::min(cap, 0.5 * (knot.template_value - previous));
-    double high = 0.0;
-    BoundsRange(group.bounds, knot.template_value, width, &knot.below, &high);
-    knot.upper = std::min(high, maximum);
-  }
-  const double end_gap = n == 0 ? 0.0 : std::min(spec_gap, 0.5 * (maximum - chain.knots[n - 1].template_value));
-  double next_upper = maximum, next_gap = end_gap;
-  for (std::size_t k = n; k-- > 0;) {
-    Knot& knot = chain.knots[k];
-    knot.upper = knot.pinned ? knot.template_value : std::min(knot.upper, next_upper - next_gap);
-    next_upper = knot.upper;
-    next_gap = knot.gap;
-  }
-  // Template positions and genes.
-  const int chain_index = static_cast<int>(chains_.size());
-  double previous = chain.start;
-  for (std::size_t k = 0; k < n; ++k) {
-    Knot& knot = chain.knots[k];
-    if (!knot.pinned) {
-      const double lower = std::max(knot.below, previous + knot.gap);
-      const double position = knot.upper > lower ? (knot.template_value - lower) / (knot.upper - lower) : 0.5;
-      knot.segment.knee_position = std::clamp(position, 0.0, 1.0);
-      knot.segment.knee_gene = KneeGene(knot.segment.knee_position);
-      knot.gene = static_cast<int>(genes_.size());
-      genes_.push_back({GeneKind::kKnot, chain_index, static_cast<int>(k)});
-      template_genome_.push_back(knot.segment.knee_gene);
-      std::vector<std::pair<int, int>> set;  // (term, parameter) of the first variable, in term order
-      for (const ParamRef& p : knot.params)
-        if (p.output == first.output && p.variable == first.index) set.emplace_back(p.term, p.parameter);
-      std::sort(set.begin(), set.end());
-      std::string name = first.name + ":";
-      for (std::size_t j = 0; j < set.size(); ++j) {
-        const Term& t = (*first.terms)[static_cast<std::size_t>(set[j].first)];
-        name += std::string(j > 0 ? "=" : "") + t.name + "." + ParameterName(t.kind, set[j].second);
-      }
-      names_.push_back(name);
+  static void SetKnotLimits(Chain& chain, const BreakpointGroup& group, double width, double maximum,
+                            double first_gap_cap) {
+    const double spec_gap = group.min_gap_fraction * width;
+    const std::size_t n = chain.knots.size();
+    for (std::size_t k = 0; k < n; ++k) {
+      Knot& knot = chain.knots[k];
+      const double previous = k == 0 ? chain.start : chain.knots[k - 1].template_value;
+      const double cap = k == 0 ? first_gap_cap : spec_gap;
+      knot.gap = std::min(cap, 0.5 * (knot.template_value - previous));
+      double high = 0.0;
+      BoundsRange(group.bounds, knot.template_value, width, &knot.below, &high);
+      knot.upper = std::min(high, maximum);
     }
-    previous = knot.template_value;
+    const double end_gap = n == 0 ? 0.0 : std::min(spec_gap, 0.5 * (maximum - chain.knots[n - 1].template_value));
+    double next_upper = maximum, next_gap = end_gap;
+    for (std::size_t k = n; k-- > 0;) {
+      Knot& knot = chain.knots[k];
+      knot.upper = knot.pinned ? knot.template_value : std::min(knot.upper, next_upper - next_gap);
+      next_upper = knot.upper;
+      next_gap = knot.gap;
+    }
   }
-  chains_.push_back(std::move(chain));
+
+  // Template positions and genes of the chain's free knots; then the chain
+  // joins the codec's.
+  static void AddKnotGenes(Codec& codec, Chain chain, const VariableView& first) {
+    const std::size_t n = chain.knots.size();
+    const int chain_index = static_cast<int>(codec.chains_.size());
+    double previous = chain.start;
+    for (std::size_t k = 0; k < n; ++k) {
+      Knot& knot = chain.knots[k];
+      if (!knot.pinned) {
+        const double lower = std::max(knot.below, previous + knot.gap);
+        const double position = knot.upper > lower ? (knot.template_value - lower) / (knot.upper - lower) : 0.5;
+        knot.segment.knee_position = std::clamp(position, 0.0, 1.0);
+        knot.segment.knee_gene = KneeGene(knot.segment.knee_position);
+        knot.gene = static_cast<int>(codec.genes_.size());
+        codec.genes_.push_back({GeneKind::kKnot, chain_index, static_cast<int>(k)});
+        codec.template_genome_.push_back(knot.segment.knee_gene);
+        std::vector<std::pair<int, int>> set;  // (term, parameter) of the first variable, in term order
+        for (const ParamRef& p : knot.params)
+          if (p.output == first.output && p.variable == first.index) set.emplace_back(p.term, p.parameter);
+        std::sort(set.begin(), set.end());
+        std::string name = first.name + ":";
+        for (std::size_t j = 0; j < set.size(); ++j) {
+          const Term& t = (*first.terms)[static_cast<std::size_t>(set[j].first)];
+          name += std::string(j > 0 ? "=" : "") + t.name + "." + ParameterName(t.kind, set[j].second);
+        }
+        codec.names_.push_back(name);
+      }
+      previous = knot.template_value;
+    }
+    codec.chains_.push_back(std::move(chain));
+  }
 
   // Scale genes: one per selected Gaussian/Bell term; mirrored terms share.
-  if (!group.tune_scale) return;
-  const Chain& c = chains_.back();
-  const double s = c.center;
-  std::vector<int> gene_of_term(term_count, -1);
-  auto center_of = [&](std::size_t t) { return (*first.terms)[t].parameters[0]; };
-  auto scale_of = [&](std::size_t t) { return (*first.terms)[t].parameters[1]; };
-  for (int pass = 0; pass < 2; ++pass) {
-    for (std::size_t t = 0; t < term_count; ++t) {
-      const Term& term = (*first.terms)[t];
-      if (!selected[t] || (term.kind != TermKind::kGaussian && term.kind != TermKind::kBell)) continue;
-      const bool mirrored_side = group.symmetric && center_of(t) < s && !Near(center_of(t), s, tol);
-      if ((pass == 0) == mirrored_side) continue;
-      int gene_scale = -1;
-      if (mirrored_side) {
-        for (std::size_t u = 0; u < term_count && gene_scale < 0; ++u)
-          if (gene_of_term[u] >= 0 && (*first.terms)[u].kind == term.kind &&
-              Near(center_of(u) - s, s - center_of(t), tol) && Near(scale_of(u), scale_of(t), tol))
-            gene_scale = gene_of_term[u];
-        if (gene_scale < 0)
-          throw std::invalid_argument(where + ": variable '" + first.name + "' term '" + term.name +
-                                      "' has no mirror term (same kind, mirrored centre, same " +
-                                      ParameterName(term.kind, 1) + ") for the symmetric partition");
-      } else {
-        gene_scale = static_cast<int>(scales_.size());
-        ScaleGene sg;
-        sg.template_value = scale_of(t);
-        sg.log_ratio = std::log(group.scale_ratio);
-        scales_.push_back(sg);
-        genes_.push_back({GeneKind::kScale, -1, gene_scale});
-        template_genome_.push_back(0.5);
-        names_.push_back(first.name + ":" + term.name + "." + ParameterName(term.kind, 1));
+  static void AddScaleGenes(Codec& codec, const BreakpointGroup& group, const std::vector<VariableView>& vars,
+                            const std::vector<bool>& selected, double tol, const std::string& where) {
+    const VariableView& first = vars.front();
+    const std::size_t term_count = selected.size();
+    const Chain& c = codec.chains_.back();
+    const double s = c.center;
+    std::vector<int> gene_of_term(term_count, -1);
+    auto center_of = [&](std::size_t t) { return (*first.terms)[t].parameters[0]; };
+    auto scale_of = [&](std::size_t t) { return (*first.terms)[t].parameters[1]; };
+    for (int pass = 0; pass < 2; ++pass) {
+      for (std::size_t t = 0; t < term_count; ++t) {
+        const Term& term = (*first.terms)[t];
+        if (!selected[t] || (term.kind != TermKind::kGaussian && term.kind != TermKind::kBell)) continue;
+        const bool mirrored_side = group.symmetric && center_of(t) < s && !Near(center_of(t), s, tol);
+        if ((pass == 0) == mirrored_side) continue;
+        int gene_scale = -1;
+        if (mirrored_side) {
+          for (std::size_t u = 0; u < term_count && gene_scale < 0; ++u)
+            if (gene_of_term[u] >= 0 && (*first.terms)[u].kind == term.kind &&
+                Near(center_of(u) - s, s - center_of(t), tol) && Near(scale_of(u), scale_of(t), tol))
+              gene_scale = gene_of_term[u];
+          if (gene_scale < 0)
+            throw std::invalid_argument(where + ": variable '" + first.name + "' term '" + term.name +
+                                        "' has no mirror term (same kind, mirrored centre, same " +
+                                        ParameterName(term.kind, 1) + ") for the symmetric partition");
+        } else {
+          gene_scale = static_cast<int>(codec.scales_.size());
+          ScaleGene sg;
+          sg.template_value = scale_of(t);
+          sg.log_ratio = std::log(group.scale_ratio);
+          codec.scales_.push_back(sg);
+          codec.genes_.push_back({GeneKind::kScale, -1, gene_scale});
+          codec.template_genome_.push_back(0.5);
+          codec.names_.push_back(first.name + ":" + term.name + "." + ParameterName(term.kind, 1));
+        }
+        gene_of_term[t] = gene_scale;
+        for (const VariableView& v : vars)
+          codec.scales_[static_cast<std::size_t>(gene_scale)].params.push_back(
+              {v.output, v.index, static_cast<int>(t), 1, (*v.terms)[t].parameters[1]});
       }
-      gene_of_term[t] = gene_scale;
-      for (const VariableView& v : vars)
-        scales_[static_cast<std::size_t>(gene_scale)].params.push_back(
-            {v.output, v.index, static_cast<int>(t), 1, (*v.terms)[t].parameters[1]});
     }
   }
+};
+
+void Codec::AddBreakpointGroup(int group_index) {
+  const BreakpointGroup& group = spec_.breakpoints[static_cast<std::size_t>(group_index)];
+  const std::string where = "breakpoints[" + std::to_string(group_index) + "]";
+  const std::vector<VariableView> vars = GroupVariables(template_, group, where);
+  const VariableView& first = vars.front();
+  const double minimum = first.minimum, maximum = first.maximum;
+  const double width = maximum - minimum;
+  const std::vector<bool> selected = SelectedTerms(group, first, where);
+  const double tol = 1e-9 * width;
+  // Sorted knot prototypes of each variable of the group.
+  std::vector<std::vector<Proto>> per_variable;
+  for (const VariableView& v : vars) {
+    per_variable.push_back(MergeEntries(KnotEntries(v, selected, minimum, maximum, where), group, minimum, maximum, tol));
+  }
+  CheckSameBreakpoints(vars, per_variable, tol, where);
+  double first_gap_cap = 0.0;
+  Chain chain = BreakpointSteps::BuildChain(group, vars, per_variable, tol, where, &first_gap_cap);
+  BreakpointSteps::SetKnotLimits(chain, group, width, maximum, first_gap_cap);
+  BreakpointSteps::AddKnotGenes(*this, std::move(chain), first);
+  if (!group.tune_scale) return;
+  BreakpointSteps::AddScaleGenes(*this, group, vars, selected, tol, where);
 }
 
 void Codec::AddConstantGroup(int group_index) {

@@ -262,6 +262,7 @@ class Codec {
     int index = -1;  // kKnot: knot of that chain; otherwise index into scales_ / constants_
   };
 
+  struct BreakpointSteps;  // AddBreakpointGroup's steps on these types (codec.cpp)
   void AddBreakpointGroup(int group_index);
   void AddConstantGroup(int group_index);
   double GeneValue(const double* genome, int gene) const;
