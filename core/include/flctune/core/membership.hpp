@@ -116,6 +116,36 @@ inline double Logistic(double slope, double inflection, double x) {
   return 1.0 / (1.0 + std::exp(-slope * (x - inflection)));
 }
 inline double Square(double v) { return v * v; }
+// Discrete: the points (x_i, y_i) interpolated linearly, clamped at both
+// ends, as fuzzylite's Discrete::membership (a case of Membership).
+inline double Discrete(const double* p, int parameter_count, double h, double x) {
+  using namespace fuzzy_compare;
+  constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+  const int pairs = parameter_count / 2;
+  if (pairs <= 0) return kNaN;  // fuzzylite throws "term is empty"
+  if (IsLE(x, p[0])) return h * p[1];
+  if (IsGE(x, p[2 * (pairs - 1)])) return h * p[2 * (pairs - 1) + 1];
+  // std::lower_bound: first point with x_i >= x (exact comparison).
+  int lo = 0, hi = pairs;
+  while (lo < hi) {
+    const int mid = lo + (hi - lo) / 2;
+    if (p[2 * mid] < x) lo = mid + 1; else hi = mid;
+  }
+  const int lower_bound = lo;
+  if (IsEq(x, p[2 * lower_bound])) return h * p[2 * lower_bound + 1];
+  // std::upper_bound: first point with x_i > x.
+  lo = 0;
+  hi = pairs;
+  while (lo < hi) {
+    const int mid = lo + (hi - lo) / 2;
+    if (!(x < p[2 * mid])) lo = mid + 1; else hi = mid;
+  }
+  const int upper = lo;
+  const int lower = lower_bound - 1;
+  const double x0 = p[2 * lower], y0 = p[2 * lower + 1];
+  const double x1 = p[2 * upper], y1 = p[2 * upper + 1];
+  return h * ((y1 - y0) / (x1 - x0) * (x - x0) + y0);  // fl::Op::scale
+}
 }  // namespace membership_detail
 
 // The membership degree of x (see the table at the top of this file).
@@ -241,32 +271,8 @@ inline double Membership(TermKind kind, const double* p, int parameter_count, do
       if (d < s && IsLE(x, s)) return h * 1.0;
       return h * 0.0;
     }
-    case TermKind::kDiscrete: {
-      const int pairs = parameter_count / 2;
-      if (pairs <= 0) return kNaN;  // fuzzylite throws "term is empty"
-      if (IsLE(x, p[0])) return h * p[1];
-      if (IsGE(x, p[2 * (pairs - 1)])) return h * p[2 * (pairs - 1) + 1];
-      // std::lower_bound: first point with x_i >= x (exact comparison).
-      int lo = 0, hi = pairs;
-      while (lo < hi) {
-        const int mid = lo + (hi - lo) / 2;
-        if (p[2 * mid] < x) lo = mid + 1; else hi = mid;
-      }
-      const int lower_bound = lo;
-      if (IsEq(x, p[2 * lower_bound])) return h * p[2 * lower_bound + 1];
-      // std::upper_bound: first point with x_i > x.
-      lo = 0;
-      hi = pairs;
-      while (lo < hi) {
-        const int mid = lo + (hi - lo) / 2;
-        if (!(x < p[2 * mid])) lo = mid + 1; else hi = mid;
-      }
-      const int upper = lo;
-      const int lower = lower_bound - 1;
-      const double x0 = p[2 * lower], y0 = p[2 * lower + 1];
-      const double x1 = p[2 * upper], y1 = p[2 * upper + 1];
-      return h * ((y1 - y0) / (x1 - x0) * (x - x0) + y0);  // fl::Op::scale
-    }
+    case TermKind::kDiscrete:
+      return membership_detail::Discrete(p, parameter_count, h, x);
     case TermKind::kConstant:
       return p[0];
     case TermKind::kLinear:
