@@ -19,7 +19,7 @@
 #include "flctune/apps/controller_file.hpp"
 #include "flctune/apps/export_c.hpp"
 #include "flctune/apps/sim_setup.hpp"
-#include "flctune/core/error.hpp"
+#include "flctune/base/error.hpp"
 #include "flctune/core/fcl.hpp"
 #include "flctune/core/formats.hpp"
 

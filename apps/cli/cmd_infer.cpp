@@ -13,7 +13,7 @@
 
 #include "commands.hpp"
 #include "output.hpp"
-#include "flctune/core/error.hpp"
+#include "flctune/base/error.hpp"
 #include "flctune/apps/infer.hpp"
 #include "flctune/core/fld.hpp"
 #include "flctune/core/formats.hpp"

@@ -13,7 +13,7 @@
 
 #include "commands.hpp"
 #include "output.hpp"
-#include "flctune/core/error.hpp"
+#include "flctune/base/error.hpp"
 #include "flctune/core/evaluate.hpp"
 #include "flctune/core/formats.hpp"
 #include "flctune/core/norms.hpp"

@@ -12,7 +12,7 @@
 #include <toml++/toml.h>
 
 #include "flctune/core/formats.hpp"
-#include "flctune/core/error.hpp"
+#include "flctune/base/error.hpp"
 #include "flctune/core/navigation.hpp"
 #include "flctune/core/numbers.hpp"
 #include "flctune/sim/robot_config.hpp"

@@ -11,7 +11,7 @@
 #include "flctune/apps/controller_file.hpp"
 #include "flctune/apps/report.hpp"
 #include "flctune/apps/run_directory.hpp"
-#include "flctune/core/error.hpp"
+#include "flctune/base/error.hpp"
 #include "flctune/core/formats.hpp"
 #include "flctune/core/numbers.hpp"
 #include "flctune/optimizers/checkpoint.hpp"

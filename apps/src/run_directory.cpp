@@ -10,7 +10,7 @@
 #include <stdexcept>
 
 #include "campaign_internal.hpp"
-#include "flctune/core/error.hpp"
+#include "flctune/base/error.hpp"
 #include "flctune/optimizers/checkpoint.hpp"
 #include "flctune/optimizers/state.hpp"
 

@@ -4,7 +4,7 @@
 #include <sstream>
 #include <stdexcept>
 
-#include "flctune/core/error.hpp"
+#include "flctune/base/error.hpp"
 #include "flctune/core/rule.hpp"
 #include "formats_common.hpp"
 

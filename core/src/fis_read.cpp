@@ -7,7 +7,7 @@
 #include <stdexcept>
 
 #include "fis_names.hpp"
-#include "flctune/core/error.hpp"
+#include "flctune/base/error.hpp"
 #include "formats_common.hpp"
 
 namespace flctune::core {

@@ -7,7 +7,7 @@
 #include <string_view>
 #include <vector>
 
-#include "flctune/core/error.hpp"
+#include "flctune/base/error.hpp"
 #include "flctune/core/numbers.hpp"
 
 namespace flctune::core {

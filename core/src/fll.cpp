@@ -9,7 +9,7 @@
 #include <string_view>
 #include <vector>
 
-#include "flctune/core/error.hpp"
+#include "flctune/base/error.hpp"
 #include "flctune/core/membership.hpp"
 #include "flctune/core/norms.hpp"
 #include "flctune/core/numbers.hpp"

@@ -8,7 +8,7 @@
 #include <system_error>
 
 #include "flctune/base/numbers.hpp"
-#include "flctune/core/error.hpp"
+#include "flctune/base/error.hpp"
 #include "flctune/core/formats.hpp"
 #include "flctune/core/norms.hpp"
 

@@ -9,7 +9,7 @@
 #include <nlohmann/json.hpp>
 
 #include "flctune/base/json_error_line.hpp"
-#include "flctune/core/error.hpp"
+#include "flctune/base/error.hpp"
 #include "flctune/core/rule.hpp"
 #include "formats_common.hpp"
 

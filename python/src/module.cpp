@@ -15,7 +15,7 @@
 #include <vector>
 
 #include "bindings.hpp"
-#include "flctune/core/error.hpp"
+#include "flctune/base/error.hpp"
 
 namespace py = pybind11;
 

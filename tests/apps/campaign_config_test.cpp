@@ -10,7 +10,7 @@
 #include <string>
 
 #include "flctune/base/schema.hpp"
-#include "flctune/core/error.hpp"
+#include "flctune/base/error.hpp"
 
 namespace fs = std::filesystem;
 using flctune::ParseError;

@@ -13,7 +13,7 @@
 #include <vector>
 
 #include "support/cli.hpp"
-#include "flctune/core/error.hpp"
+#include "flctune/base/error.hpp"
 #include "flctune/sim/episode.hpp"
 #include "flctune/sim/grid.hpp"
 #include "flctune/sim/pipeline.hpp"

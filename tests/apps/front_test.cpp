@@ -15,7 +15,7 @@
 #include "support/cli.hpp"
 #include "flctune/apps/campaign_config.hpp"
 #include "flctune/apps/controller_file.hpp"
-#include "flctune/core/error.hpp"
+#include "flctune/base/error.hpp"
 
 namespace fs = std::filesystem;
 using namespace flctune;

@@ -26,7 +26,7 @@
 
 #include "support/cli.hpp"
 #include "flctune/apps/run_directory.hpp"
-#include "flctune/core/error.hpp"
+#include "flctune/base/error.hpp"
 
 namespace fs = std::filesystem;
 using namespace flctune;

@@ -13,7 +13,7 @@
 #include <nlohmann/json.hpp>
 
 #include "support/cli.hpp"
-#include "flctune/core/error.hpp"
+#include "flctune/base/error.hpp"
 
 namespace flctune::apps {
 namespace {

@@ -9,7 +9,7 @@
 
 #include "core/format_testing.hpp"
 #include "flctune/base/random.hpp"
-#include "flctune/core/error.hpp"
+#include "flctune/base/error.hpp"
 #include "flctune/core/fcl.hpp"
 #include "flctune/core/fis.hpp"
 #include "flctune/core/json_format.hpp"

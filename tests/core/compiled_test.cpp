@@ -17,7 +17,7 @@
 #include <vector>
 
 #include "flctune/base/random.hpp"
-#include "flctune/core/error.hpp"
+#include "flctune/base/error.hpp"
 #include "flctune/core/evaluate.hpp"
 #include "flctune/core/fll.hpp"
 #include "flctune/core/norms.hpp"

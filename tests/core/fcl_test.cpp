@@ -14,7 +14,7 @@
 #include <filesystem>
 
 #include "core/format_testing.hpp"
-#include "flctune/core/error.hpp"
+#include "flctune/base/error.hpp"
 #include "flctune/core/fcl.hpp"
 #include "flctune/core/fll.hpp"
 #include "flctune/base/random.hpp"

@@ -7,7 +7,7 @@
 #include <sstream>
 
 #include "core/format_testing.hpp"
-#include "flctune/core/error.hpp"
+#include "flctune/base/error.hpp"
 #include "flctune/core/fis.hpp"
 #include "flctune/core/fll.hpp"
 

@@ -8,7 +8,7 @@
 #include <string>
 
 #include "flctune/base/random.hpp"
-#include "flctune/core/error.hpp"
+#include "flctune/base/error.hpp"
 
 using namespace flctune::core;
 

@@ -10,7 +10,7 @@
 #include <sstream>
 #include <string>
 
-#include "flctune/core/error.hpp"
+#include "flctune/base/error.hpp"
 #include "flctune/core/evaluate.hpp"
 #include "flctune/core/fll.hpp"
 

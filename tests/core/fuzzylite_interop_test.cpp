@@ -21,7 +21,7 @@
 #include <unistd.h>
 
 #include "core/format_testing.hpp"
-#include "flctune/core/error.hpp"
+#include "flctune/base/error.hpp"
 #include "flctune/core/fcl.hpp"
 #include "flctune/core/fis.hpp"
 #include "flctune/core/fll.hpp"

@@ -8,7 +8,7 @@
 #include <nlohmann/json.hpp>
 
 #include "core/format_testing.hpp"
-#include "flctune/core/error.hpp"
+#include "flctune/base/error.hpp"
 #include "flctune/core/json_format.hpp"
 
 namespace flctune::core {

@@ -6,7 +6,7 @@
 #include <functional>
 
 #include "core/format_testing.hpp"
-#include "flctune/core/error.hpp"
+#include "flctune/base/error.hpp"
 #include "flctune/core/fcl.hpp"
 #include "flctune/core/fis.hpp"
 #include "flctune/core/fll.hpp"
@@ -74,7 +74,9 @@ void CheckRoundTrip(const Engine& original, const std::string& label, bool fis_m
         continue;
       }
     }
-    if (text.empty()) ASSERT_NO_THROW(text = f.write(original));
+    if (text.empty()) {
+      ASSERT_NO_THROW(text = f.write(original));
+    }
     Engine back;
     try {
       back = f.read(text, label + "." + f.name);

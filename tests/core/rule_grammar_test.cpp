@@ -7,7 +7,7 @@
 
 #include <string>
 
-#include "flctune/core/error.hpp"
+#include "flctune/base/error.hpp"
 #include "flctune/core/fcl.hpp"
 #include "flctune/core/fll.hpp"
 #include "flctune/core/formats.hpp"

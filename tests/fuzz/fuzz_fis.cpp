@@ -1,4 +1,4 @@
-// libFuzzer harness: the FIS rule-set reader (core/src/fis.cpp), plus the write/read fixed point.
+// libFuzzer harness: the FIS rule-set reader (core/src/fis_read.cpp), plus the write/read fixed point.
 #include "rule_set_harness.hpp"
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {

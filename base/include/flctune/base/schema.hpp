@@ -110,6 +110,16 @@ struct Field {
 
 namespace schema_detail {
 inline std::string Quoted(const std::string& s) { return toml_reader::Quote(s); }
+// f with its rule replaced: `rule` returns what the value breaks or nullopt.
+template <class S>
+Field<S> WithRule(Field<S> f, std::string legal, std::function<std::optional<std::string>(const S&)> rule) {
+  f.legal = std::move(legal);
+  f.check = [rule = std::move(rule)](const S& s) -> std::optional<std::string> {
+    if (auto broken = rule(s)) return "must be " + *broken;
+    return std::nullopt;
+  };
+  return f;
+}
 }  // namespace schema_detail
 
 // A double member. `rule`, when given, replaces the range check (a rule that
@@ -134,13 +144,11 @@ Field<S> Number(const char* key, double S::*m, const char* unit, Range range, co
 template <class S>
 Field<S> Number(const char* key, double S::*m, const char* unit, std::string legal,
                 std::function<bool(const S&)> ok, const char* meaning) {
-  Field<S> f = Number<S>(key, m, unit, Any(), meaning);
-  f.legal = legal;
-  f.check = [ok, legal](const S& s) -> std::optional<std::string> {
-    if (ok(s)) return std::nullopt;
-    return "must be " + legal;
-  };
-  return f;
+  return schema_detail::WithRule<S>(Number<S>(key, m, unit, Any(), meaning), legal,
+                                 [ok, legal](const S& s) -> std::optional<std::string> {
+                                   if (ok(s)) return std::nullopt;
+                                   return legal;
+                                 });
 }
 template <class S>
 Field<S> Integer(const char* key, int S::*m, Range range, const char* meaning) {
@@ -159,28 +167,16 @@ Field<S> Integer(const char* key, int S::*m, Range range, const char* meaning) {
   return f;
 }
 // A member whose rule is a function: `rule` returns what the value breaks
-// ("must be in [1, population_size = 40]") or nullopt; `legal` documents it.
+// ("in [1, population_size = 40]") or nullopt; `legal` documents it.
 template <class S>
 Field<S> NumberRule(const char* key, double S::*m, const char* unit, std::string legal,
                     std::function<std::optional<std::string>(const S&)> rule, const char* meaning) {
-  Field<S> f = Number<S>(key, m, unit, Any(), meaning);
-  f.legal = std::move(legal);
-  f.check = [rule](const S& s) -> std::optional<std::string> {
-    if (auto broken = rule(s)) return "must be " + *broken;
-    return std::nullopt;
-  };
-  return f;
+  return schema_detail::WithRule<S>(Number<S>(key, m, unit, Any(), meaning), std::move(legal), std::move(rule));
 }
 template <class S>
 Field<S> IntegerRule(const char* key, int S::*m, std::string legal,
                      std::function<std::optional<std::string>(const S&)> rule, const char* meaning) {
-  Field<S> f = Integer<S>(key, m, Any(), meaning);
-  f.legal = std::move(legal);
-  f.check = [rule](const S& s) -> std::optional<std::string> {
-    if (auto broken = rule(s)) return "must be " + *broken;
-    return std::nullopt;
-  };
-  return f;
+  return schema_detail::WithRule<S>(Integer<S>(key, m, Any(), meaning), std::move(legal), std::move(rule));
 }
 // A count that may exceed int (budget.evaluations); any value >= 0.
 template <class S>
