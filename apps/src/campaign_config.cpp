@@ -184,13 +184,21 @@ void ReadFitness(Reader& root, CampaignConfig& c, const std::string& file) {
   r.Finish();
 }
 
-void ReadOptimizer(Reader& root, CampaignConfig& c, const std::string& file) {
-  opt::MemeticOptions& m = c.optimizer;
-  // Campaign defaults that differ from the optimizers' own: a noisy fitness
-  // with common random numbers per generation wants elites re-evaluated;
-  // NSGA-II's population fits budgets of about a thousand rollouts.
+// Campaign defaults that differ from the optimizers' own: a noisy fitness
+// with common random numbers per generation wants elites re-evaluated;
+// NSGA-II's population fits budgets of about a thousand rollouts; 30
+// generations.
+opt::MemeticOptions CampaignOptimizerDefaults() {
+  opt::MemeticOptions m;
   m.ga.reevaluate_elites = true;
   m.nsga2.population_size = 24;
+  m.stopping.max_generations = 30;
+  return m;
+}
+
+void ReadOptimizer(Reader& root, CampaignConfig& c, const std::string& file) {
+  opt::MemeticOptions& m = c.optimizer;
+  m = CampaignOptimizerDefaults();
   const toml::table* t = root.Table("optimizer");
   if (!t) return;
   Reader r(*t, "optimizer", file);
@@ -212,7 +220,6 @@ void ReadOptimizer(Reader& root, CampaignConfig& c, const std::string& file) {
 
 void ReadBudget(Reader& root, CampaignConfig& c, const std::string& file) {
   opt::StoppingOptions& s = c.optimizer.stopping;
-  s.max_generations = 30;
   const toml::table* t = root.Table("budget");
   base::ReadTable(root, opt::StoppingOptionsSchema(), s);
   const int evaluations_line = t ? Reader(*t, "budget", file).Line("evaluations") : 0;
@@ -489,6 +496,14 @@ std::string BoundsText(const core::Bounds& b) {
 }
 
 }  // namespace
+
+std::string CampaignTablesReference() {
+  const opt::MemeticOptions d = CampaignOptimizerDefaults();
+  return opt::AlgorithmTablesReference(d) + base::TableReference(opt::NloptOptionsSchema(), d.nlopt) +
+         base::TableReference(opt::StoppingOptionsSchema(), d.stopping) +
+         base::TableReference(opt::IslandOptionsSchema(), opt::IslandOptions{}) +
+         base::TableReference(CostWeightsSchema(), CostWeights{});
+}
 
 std::string WriteResolvedCampaign(const CampaignConfig& c, bool include_threads) {
   std::ostringstream o;

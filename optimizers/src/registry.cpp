@@ -31,7 +31,8 @@ const std::vector<AlgorithmEntry>& Algorithms() {
        [](base::toml_reader::Reader& r, MemeticOptions& o) { base::ReadTable(r, GaOptionsSchema(), o.ga); },
        [](std::ostream& out, const MemeticOptions& o) {
          base::WriteTable(out, GaOptionsSchema(), o.ga);
-       }},
+       },
+       [](const MemeticOptions& d) { return base::TableReference(GaOptionsSchema(), d.ga); }},
       {"pso", "PsoState", PsoState::kFormat, [](const MemeticOptions& o) { return Validate(o.pso); },
        [](const MemeticOptions& o, const Bounds& b, const Batch& initial) {
          return PopulationState(PsoState::Start(b, o.pso, initial));
@@ -44,7 +45,8 @@ const std::vector<AlgorithmEntry>& Algorithms() {
        [](base::toml_reader::Reader& r, MemeticOptions& o) { base::ReadTable(r, PsoOptionsSchema(), o.pso); },
        [](std::ostream& out, const MemeticOptions& o) {
          base::WriteTable(out, PsoOptionsSchema(), o.pso);
-       }},
+       },
+       [](const MemeticOptions& d) { return base::TableReference(PsoOptionsSchema(), d.pso); }},
       {"cmaes", "CmaesState", CmaesState::kFormat, [](const MemeticOptions& o) { return Validate(o.cmaes); },
        [](const MemeticOptions& o, const Bounds& b, const Batch& initial) {
          return PopulationState(CmaesState::Start(b, o.cmaes, initial));
@@ -57,7 +59,8 @@ const std::vector<AlgorithmEntry>& Algorithms() {
        [](base::toml_reader::Reader& r, MemeticOptions& o) { base::ReadTable(r, CmaesOptionsSchema(), o.cmaes); },
        [](std::ostream& out, const MemeticOptions& o) {
          base::WriteTable(out, CmaesOptionsSchema(), o.cmaes);
-       }},
+       },
+       [](const MemeticOptions& d) { return base::TableReference(CmaesOptionsSchema(), d.cmaes); }},
       {"nsga2", "Nsga2State", Nsga2State::kFormat, [](const MemeticOptions& o) { return Validate(o.nsga2); },
        [](const MemeticOptions& o, const Bounds& b, const Batch& initial) {
          return PopulationState(Nsga2State::Start(b, o.nsga2, initial));
@@ -72,7 +75,8 @@ const std::vector<AlgorithmEntry>& Algorithms() {
          // Written only for nsga2 runs: resolved files of older runs keep their bytes.
          if (o.method != Method::kNsga2) return;
          base::WriteTable(out, Nsga2OptionsSchema(), o.nsga2);
-       }},
+       },
+       [](const MemeticOptions& d) { return base::TableReference(Nsga2OptionsSchema(), d.nsga2); }},
   };
   return entries;
 }
@@ -100,6 +104,12 @@ void ReadAlgorithmTables(base::toml_reader::Reader& optimizer, MemeticOptions& o
 
 void WriteAlgorithmTables(std::ostream& out, const MemeticOptions& options) {
   for (const internal::AlgorithmEntry& e : internal::Algorithms()) e.write_table(out, options);
+}
+
+std::string AlgorithmTablesReference(const MemeticOptions& defaults) {
+  std::string out;
+  for (const internal::AlgorithmEntry& e : internal::Algorithms()) out += e.reference(defaults);
+  return out;
 }
 
 void SetSeeds(MemeticOptions& options, std::uint64_t seed) {

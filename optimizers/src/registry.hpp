@@ -32,6 +32,8 @@ struct AlgorithmEntry {
   // through its options' schema.
   std::function<void(base::toml_reader::Reader& optimizer, MemeticOptions&)> read_table;
   std::function<void(std::ostream&, const MemeticOptions&)> write_table;
+  // The table's reference docs with the defaults in `defaults`.
+  std::function<std::string(const MemeticOptions& defaults)> reference;
 };
 
 // The entry of method m's global algorithm. Never null for a valid Method.

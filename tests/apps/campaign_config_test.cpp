@@ -7,6 +7,7 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <sstream>
 #include <string>
 
 #include "flctune/base/schema.hpp"
@@ -264,4 +265,21 @@ TEST(CampaignConfig, OptimizerRuleAtItsKeyLine) {
   ExpectError(Campaign("[budget]\ngenerations = 3\nwall_time_s = -1\n"), 5,
               {"StoppingOptions::max_wall_time_s = -1; must be finite and >= 0 (0 = off)"});
   ExpectError(Campaign("[optimizer.nlopt]\nalgorithm = \"newton\"\n"), 4, {"optimizer.nlopt.algorithm", "'newton'", "\"bobyqa\""});
+}
+
+// configs/campaigns/README.md holds the reference the field tables generate.
+TEST(CampaignConfig, ReferenceDocsAreTheTables) {
+  std::ifstream in(std::string(FLCTUNE_SOURCE_DIR) + "/configs/campaigns/README.md");
+  std::stringstream ss;
+  ss << in.rdbuf();
+  const std::string doc = ss.str();
+  const std::string begin =
+      "<!-- schema: generated from the field tables (CampaignTablesReference, apps/src/campaign_config.cpp) -->\n";
+  const std::string end = "<!-- /schema -->";
+  const std::size_t a = doc.find(begin), b = doc.find(end);
+  ASSERT_NE(a, std::string::npos);
+  ASSERT_NE(b, std::string::npos);
+  EXPECT_EQ(doc.substr(a + begin.size(), b - a - begin.size()), flctune::apps::CampaignTablesReference())
+      << "configs/campaigns/README.md is stale; between the markers it should read:\n"
+      << flctune::apps::CampaignTablesReference();
 }

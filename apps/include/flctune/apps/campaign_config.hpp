@@ -151,6 +151,11 @@ CampaignInputs PrepareCampaign(const CampaignConfig& config);
 // include_threads = false the `threads` line is left out (a fingerprint that
 // does not depend on the machine: resuming with another thread count is fine).
 std::string WriteResolvedCampaign(const CampaignConfig& config, bool include_threads = true);
+// The reference docs of the campaign's field tables ([optimizer.ga] ...
+// [optimizer.nlopt], [budget], [islands], [fitness.weights]) with a
+// campaign's defaults; configs/campaigns/README.md holds it (a test keeps it
+// equal).
+std::string CampaignTablesReference();
 
 // The initial population/swarm size of the configured method.
 int InitialBatchSize(const CampaignConfig& config);

@@ -324,6 +324,11 @@ bool ReadTable(toml_reader::Reader& parent, const Schema<S>& schema, S& s) {
   schema.Check(r, s);
   return true;
 }
+// "### `[table]` (Type)" and the table's markdown reference with `defaults`.
+template <class S>
+std::string TableReference(const Schema<S>& schema, const S& defaults) {
+  return "\n### `[" + schema.table + "]` (" + schema.type_name + ")\n\n" + schema.Reference(defaults);
+}
 // "\n[table]\n" and the table's keys, as the resolved files write them.
 template <class S>
 void WriteTable(std::ostream& o, const Schema<S>& schema, const S& s) {

@@ -23,6 +23,7 @@
 #pragma once
 
 #include <ostream>
+#include <string>
 
 #include "flctune/optimizers/cmaes.hpp"
 #include "flctune/optimizers/ga.hpp"
@@ -71,6 +72,9 @@ int InitialBatchSize(const MemeticOptions& options, std::size_t dimension);
 // only nsga2 runs write (resolved files of older runs keep their bytes).
 void ReadAlgorithmTables(base::toml_reader::Reader& optimizer, MemeticOptions& options);
 void WriteAlgorithmTables(std::ostream& out, const MemeticOptions& options);
+// The reference docs of those tables (base::TableReference), with the
+// defaults of `defaults`, in registration order.
+std::string AlgorithmTablesReference(const MemeticOptions& defaults);
 // Every registered algorithm's options get this seed.
 void SetSeeds(MemeticOptions& options, std::uint64_t seed);
 
